@@ -1,0 +1,1 @@
+"""The five-link (parallelogram) device: parameters, plant, controller-side model, closed-form oracle."""

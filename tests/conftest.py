@@ -1,0 +1,10 @@
+"""Shared fixtures."""
+
+import pytest
+
+from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+
+
+@pytest.fixture(scope="session")
+def five_link_params():
+    return load_five_link_parameters()
