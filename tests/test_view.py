@@ -1,0 +1,19 @@
+"""`hapticsim view five-link` serves the mechanism in Meshcat and returns when asked."""
+
+from pydrake.geometry import Meshcat
+
+from hapticsim.diagrams.five_link.viewer import view_five_link
+
+
+def test_view_shows_every_link_and_cleans_up_its_sliders(five_link_params, capsys):
+    meshcat = Meshcat()
+    view_five_link(five_link_params, duration=0.3, meshcat=meshcat)
+    assert meshcat.web_url() in capsys.readouterr().out
+    for link in "ABCDE":
+        assert meshcat.HasPath(f"/drake/visualizer/five_link/link_{link}")
+    try:
+        meshcat.GetSliderValue("theta1")
+        slider_left_behind = True
+    except RuntimeError:
+        slider_left_behind = False
+    assert not slider_left_behind
