@@ -37,6 +37,9 @@ class ClosedChainModel:
     actuated_joints: the joints whose coordinates are theta, in order.
     loops: the loop closures.
     tree_positions: theta -> full plant positions q that satisfy every loop (a consistent configuration).
+    constant_velocity_map: the tree coordinates are an affine function of theta (as in a parallelogram
+        whose links all have absolute angles), so G is computed once; a controller at 1 kHz saves the
+        loop-Jacobian solve on every tick.
     """
 
     def __init__(
@@ -45,6 +48,8 @@ class ClosedChainModel:
         actuated_joints: Sequence[Joint],
         loops: Sequence[LoopClosure],
         tree_positions: Callable[[np.ndarray], np.ndarray],
+        *,
+        constant_velocity_map: bool = False,
     ):
         if plant.num_positions() != plant.num_velocities():
             raise ValueError("ClosedChainModel needs joints whose positions and velocities index alike")
@@ -55,6 +60,9 @@ class ClosedChainModel:
         self._actuated = np.array([joint.velocity_start() for joint in actuated_joints])
         self._passive = np.setdiff1d(np.arange(plant.num_velocities()), self._actuated)
         self._theta = None
+        self._G = None
+        self._constant_G = constant_velocity_map
+        self._zero_v = np.zeros(plant.num_velocities())
 
     @property
     def num_actuated(self) -> int:
@@ -63,12 +71,13 @@ class ClosedChainModel:
     def set_configuration(self, theta) -> None:
         """Puts the model at theta (consistent tree positions); later queries use it."""
         theta = np.asarray(theta, dtype=float)
-        if self._theta is not None and np.array_equal(theta, self._theta):
+        key = theta.tobytes()
+        if key == self._theta:
             return
         self.plant.SetPositions(self.context, self._tree_positions(theta))
-        self.plant.SetVelocities(self.context, np.zeros(self.plant.num_velocities()))
-        self._theta = theta.copy()
-        self._G = None
+        self._theta = key
+        if not self._constant_G:
+            self._G = None
 
     def loop_jacobian(self) -> np.ndarray:
         """Phi (3 rows per loop x nv): the relative velocity of each loop's two points is Phi v."""
@@ -133,10 +142,17 @@ class ClosedChainModel:
         self.set_configuration(theta)
         G = self.velocity_map()
         v = G @ np.asarray(theta_dot, dtype=float)
+        if self._constant_G:
+            # An affine closure has v_dot = G theta_ddot exactly: no acceleration offset.
+            self.plant.SetVelocities(self.context, v)
+            Cv = self.plant.CalcBiasTerm(self.context)
+            self.plant.SetVelocities(self.context, self._zero_v)
+            return G.T @ Cv
         b = self._acceleration_offset(v)
         Cv = self.plant.CalcBiasTerm(self.context)  # evaluated at the velocities just set
         M = self.plant.CalcMassMatrix(self.context)
-        self.plant.SetVelocities(self.context, np.zeros(self.plant.num_velocities()))
+        # The other queries need no velocities; leaving them at zero keeps the gravity query honest.
+        self.plant.SetVelocities(self.context, self._zero_v)
         return G.T @ (M @ b + Cv)
 
     def point_position(self, frame: Frame, theta, p_F=(0.0, 0.0, 0.0)) -> np.ndarray:

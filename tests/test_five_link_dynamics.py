@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from samples import random_configurations, randomized_parameters
 from pydrake.multibody.plant import MultibodyPlant
+from samples import random_configurations, randomized_parameters
 
 from hapticsim.diagrams.closed_chain import ClosedChainModel
 from hapticsim.diagrams.five_link import analytic
@@ -128,3 +128,21 @@ def test_plant_mass_matrix_carries_reflected_rotor_inertia(five_link_params):
             chain.mass_matrix(theta) - links_only.mass_matrix(theta),
             np.diag(np.asarray(p.G) ** 2 * np.asarray(p.rotor_inertia)), atol=1e-14)
     np.testing.assert_allclose(links_only.rotor_inertia_reflected(), [100 * 1.42e-5, 114.49 * 1.42e-5, 114.49 * 1.42e-5])
+
+
+def test_general_loop_map_agrees_with_the_constant_one(five_link_params):
+    """The closed-chain machinery without the five-link's shortcut (G from the loop Jacobian at every
+    configuration, passive accelerations from the loops' bias) gives the same dynamics."""
+    p = five_link_params
+    fast = FiveLinkModel(p)
+    general = ClosedChainModel(fast.plant, [fast.elements.joints[n] for n in ACTUATED_JOINTS], [fast.elements.loop],
+                               lambda theta: consistent_positions(fast.plant, fast.elements, theta))
+    rng = np.random.default_rng(11)
+    for theta in random_configurations(p, 20, seed=11):
+        w = rng.uniform(-3, 3, 3)
+        assert rel_err(general.mass_matrix(theta), fast.mass_matrix(theta)) <= REL_TOL
+        assert rel_err(general.gravity_torque(theta), fast.gravity_torque(theta)) <= REL_TOL
+        assert rel_err(general.coriolis(theta, w), fast.coriolis(theta, w)) <= REL_TOL
+        assert rel_err(general.point_jacobian(fast.elements.handle, theta), fast.jacobian(theta)) <= REL_TOL
+        general.set_configuration(theta)
+        assert general.loop_violation() < 1e-15

@@ -10,7 +10,7 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from hapticsim.diagrams.closed_chain import ClosedChainModel
 from hapticsim.diagrams.five_link.parameters import FiveLinkParameters
-from hapticsim.diagrams.five_link.plant import ACTUATED_JOINTS, add_five_link, consistent_positions
+from hapticsim.diagrams.five_link.plant import ACTUATED_JOINTS, add_five_link, closure_matrix
 
 
 class FiveLinkModel:
@@ -29,11 +29,15 @@ class FiveLinkModel:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.g])
         plant.Finalize()
         self.plant = plant
+        # The model's plant holds the device alone, so its positions are exactly A theta.
+        A = closure_matrix(plant, self.elements)
         self.chain = ClosedChainModel(
             plant,
             [self.elements.joints[name] for name in ACTUATED_JOINTS],
             [self.elements.loop],
-            lambda theta: consistent_positions(plant, self.elements, theta),
+            lambda theta: A @ theta,
+            # The closure is linear in theta (plant.py), so the velocity map is constant.
+            constant_velocity_map=True,
         )
 
     def handle_position(self, theta) -> np.ndarray:
