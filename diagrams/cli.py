@@ -42,7 +42,7 @@ def _device_parameters(device: str, path):
 
 
 def cmd_inspect(args) -> int:
-    from hapticsim.diagrams.five_link.inspection import inspect_five_link, format_inspection
+    from hapticsim.diagrams.five_link.inspection import format_inspection, inspect_five_link
 
     params = _device_parameters(args.device, args.params)
     q = _floats(args.q, 3, "--q") if args.q is not None else None
@@ -67,6 +67,41 @@ def cmd_view(args) -> int:
     return 0
 
 
+def cmd_simulate(args) -> int:
+    from hapticsim.diagrams.scenarios import apply_overrides, load_scenario, with_backend
+    from hapticsim.diagrams.simulation import simulate
+    from hapticsim.diagrams.simulation_outputs import save_run
+
+    name, scenario = load_scenario(args.scenario)
+    scenario = with_backend(apply_overrides(scenario, args.set or []), args.backend)
+    if args.duration is not None and not args.duration > 0:
+        raise UserInputError(f"--duration must be positive (got {args.duration})")
+    meshcat = None
+    if args.meshcat:
+        from pydrake.geometry import Meshcat
+
+        meshcat = Meshcat()
+        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    duration = args.duration or scenario.duration
+    print(f"simulating {name} for {duration:g} s ...", file=sys.stderr, flush=True)
+    log = simulate(name, scenario, duration=duration, meshcat=meshcat)
+    out = args.out or f"out/{name}"
+    summary = save_run(log, out, args.json)
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from hapticsim.diagrams.bench import run_bench
+    from hapticsim.diagrams.files import write_json
+
+    result = run_bench(progress=lambda line: print(line, file=sys.stderr, flush=True))
+    if args.json:
+        write_json(args.json, result)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="hapticsim", description="Models and evaluations of 3-DOF haptic devices.")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -87,6 +122,21 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--params", help="YAML parameter file overriding the defaults")
     view.add_argument("--duration", type=float, help="close after this many seconds (default: Ctrl-C)")
     view.set_defaults(run=cmd_view)
+
+    simulate = commands.add_parser("simulate", help="run a scenario; write its log, figure and summary")
+    simulate.add_argument("scenario", help="a built-in scenario name or a scenario YAML file")
+    simulate.add_argument("--set", action="append", metavar="KEY=VALUE",
+                          help="override a scenario field, e.g. controller.inertia=true (repeatable)")
+    simulate.add_argument("--backend", choices=("sim", "stub"), help="station back-end (default: the scenario's)")
+    simulate.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
+    simulate.add_argument("--json", help="write the summary JSON here (default: OUT/NAME.json)")
+    simulate.add_argument("--out", help="directory for the log and figure (default: out/NAME)")
+    simulate.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
+    simulate.set_defaults(run=cmd_simulate)
+
+    bench = commands.add_parser("bench", help="benchmark the control loop and the closed-loop simulation")
+    bench.add_argument("--json", help="also write the results here")
+    bench.set_defaults(run=cmd_bench)
     return parser
 
 

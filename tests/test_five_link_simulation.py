@@ -1,9 +1,9 @@
 """The simulated five-link plant (discrete SAP, loop closed by a ball constraint) behaves physically."""
 
 import numpy as np
-from samples import random_configurations
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from samples import random_configurations
 
 from hapticsim.diagrams.closed_chain import loop_gap
 from hapticsim.diagrams.five_link.plant import (

@@ -174,6 +174,14 @@ def consistent_velocities(plant: MultibodyPlant, elements: FiveLinkElements, the
     return v
 
 
+def closure_matrix(plant: MultibodyPlant, elements: FiveLinkElements) -> np.ndarray:
+    """A (nq x 3) with the device's tree positions A theta (zero rows for any other model's joints)."""
+    A = np.zeros((plant.num_positions(), 3))
+    for name, row in _LOOP_MAP.items():
+        A[elements.joints[name].position_start()] = row
+    return A
+
+
 def actuated_angles(plant: MultibodyPlant, elements: FiveLinkElements, q) -> np.ndarray:
     """theta = (theta1, theta2, theta3) read from the plant's position vector q."""
     return np.array([q[elements.joints[name].position_start()] for name in ACTUATED_JOINTS])
@@ -209,17 +217,21 @@ def _add_visuals(plant, p, bodies):
 
 
 def add_five_link_plant(
-    builder, params: FiveLinkParameters, *, time_step: float = 1e-3, joint_limits: bool = True
+    builder, params: FiveLinkParameters, *, time_step: float = 1e-3, joint_limits: bool = True,
+    before_finalize=None,
 ):
     """A finalized discrete SAP plant (with SceneGraph) holding the device, loop closed.
 
-    Returns (plant, scene_graph, elements). Loop constraints need the discrete SAP solver.
+    before_finalize(plant, elements), if given, adds what else the plant holds (a test bed). Returns
+    (plant, scene_graph, elements). Loop constraints need the discrete SAP solver.
     """
     if not time_step > 0:
         raise ValueError(f"time_step must be positive for a plant with loop constraints (got {time_step})")
     config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap")
     plant, scene_graph = AddMultibodyPlant(config, builder)
     elements = add_five_link(plant, params, joint_limits=joint_limits)
+    if before_finalize is not None:
+        before_finalize(plant, elements)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.g])
     plant.Finalize()
     return plant, scene_graph, elements

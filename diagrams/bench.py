@@ -1,0 +1,64 @@
+"""`hapticsim bench`: what the control loop and the closed-loop simulation cost here (a benchmark, not a test).
+
+Timings on a shared machine are noisy; every figure is a median over repetitions.
+"""
+
+import statistics
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from hapticsim.diagrams.controller_config import ControllerConfig
+from hapticsim.diagrams.five_link.controller import DESIRED_FORCE, make_five_link_controller
+from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.scenarios import load_scenario
+from hapticsim.diagrams.simulation import simulate
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+
+
+def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
+    """Wall time of one 1 kHz update of the whole five-link chain (every term on), in microseconds.
+
+    The controller runs alone on a moving encoder signal; one tick is: new encoder reading, the
+    discrete updates at that instant, and the motor-current output.
+    """
+    params = load_five_link_parameters()
+    config = ControllerConfig(gravity=True, inertia=True, coriolis=True, friction=True)
+    controller = make_five_link_controller(params, config)
+    context = controller.CreateDefaultContext()
+    encoder = controller.GetInputPort(ENCODER_ANGLE)
+    controller.GetInputPort(DESIRED_FORCE).FixValue(context, np.array([1.0, 0.5, -0.5]))
+    current = controller.GetOutputPort(MOTOR_CURRENT)
+    home = params.home_configuration()
+    simulator = Simulator(controller, context)
+    encoder.FixValue(context, home)
+    simulator.Initialize()
+    h = config.period
+    samples = []
+    for k in range(1, warmup + ticks + 1):
+        theta = home + 0.05 * np.sin(2 * np.pi * 2.0 * k * h + np.array([0.0, 1.0, 2.0]))
+        start = time.perf_counter()
+        encoder.FixValue(context, theta)
+        simulator.AdvanceTo(k * h)
+        current.Eval(context)
+        samples.append(time.perf_counter() - start)
+    samples = np.array(samples[warmup:]) * 1e6
+    return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "ticks": ticks}
+
+
+def five_link_realtime_factor(repetitions: int = 3, duration: float = 5.0) -> dict:
+    """Simulated seconds per wall second of the closed-loop `five-link-hold` scenario (median)."""
+    name, scenario = load_scenario("five-link-hold")
+    factors = [simulate(name, scenario, duration=duration).realtime_factor for _ in range(repetitions)]
+    return {"median": statistics.median(factors), "runs": factors, "scenario": name, "duration_s": duration}
+
+
+def run_bench(progress=print) -> dict:
+    progress("controller tick ...")
+    tick = controller_tick_us()
+    progress(f"  median {tick['median']:.1f} us, p99 {tick['p99']:.1f} us")
+    progress("closed-loop five-link simulation ...")
+    rtf = five_link_realtime_factor()
+    progress(f"  {rtf['median']:.1f}x real time")
+    return {"controller_tick_us": tick, "five_link_realtime_factor": rtf["median"], "details": {"five_link": rtf}}

@@ -1,0 +1,213 @@
+"""Builds a scenario's diagram (station + controller + test bed + loggers) and simulates it.
+
+`simulate(scenario)` returns a SimulationLog; the command line, tests and notebooks all go through it.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.systems.analysis import InitializeParams, Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold
+from pydrake.trajectories import PiecewisePolynomial
+
+from hapticsim.diagrams import metrics
+from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.five_link.controller import DESIRED_FORCE, FAULT, make_five_link_controller
+from hapticsim.diagrams.five_link.model import FiveLinkModel
+from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.five_link.plant import actuated_angles, consistent_positions
+from hapticsim.diagrams.five_link.station_plant import five_link_mechanism
+from hapticsim.diagrams.scenarios import Scenario
+from hapticsim.diagrams.test_beds import ForceClamp
+from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
+from hapticsim.hardware.station import Station, make_station
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
+
+FORCE_SETTLING_TIME = 0.5  # s, force errors count from here on (the transient of the step is over)
+
+
+@dataclass
+class BuiltScenario:
+    """A scenario's diagram and the handles needed to start it and read its logs."""
+
+    name: str
+    scenario: Scenario
+    diagram: object
+    station: Station
+    controller: object
+    model: FiveLinkModel
+    initial_q: np.ndarray
+    loggers: dict = field(default_factory=dict)
+
+
+@dataclass
+class SimulationLog:
+    """Sampled signals of one run (one row per control period) and its cost."""
+
+    name: str
+    scenario: Scenario
+    time: np.ndarray  # s
+    signals: dict[str, np.ndarray]  # name -> (N, size) array, see build_scenario for the names
+    wall_time_s: float
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return float(self.time[-1] / self.wall_time_s) if self.wall_time_s > 0 else float("inf")
+
+
+def _desired_force_source(scenario: Scenario):
+    force = np.asarray(scenario.desired_force, dtype=float)
+    if scenario.desired_force_start <= 0:
+        return ConstantVectorSource(force)
+    # Zero until desired_force_start, then the force. A zero-order hold keeps each segment's first
+    # sample and holds the last segment beyond its end, so the force needs a segment of its own.
+    start = scenario.desired_force_start
+    samples = np.column_stack([np.zeros(3), force, force])
+    return TrajectorySource(PiecewisePolynomial.ZeroOrderHold([0.0, start, start + 1.0], samples))
+
+
+def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario:
+    """Composes station + controller + desired-force source + loggers for a five-link scenario.
+
+    Logged signals: encoder_angle (rad), motor_current (A), desired_force (N), fault; with the
+    simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), and with a
+    force clamp sensor_force (N).
+    """
+    try:
+        params = load_five_link_parameters(scenario.parameters or None)
+    except UserInputError as error:
+        raise UserInputError(f"scenario {name}: {error}") from None
+    model = FiveLinkModel(params)
+    initial_q = np.asarray(scenario.initial_q, dtype=float) if scenario.initial_q else params.home_configuration()
+    violations = params.limit_violations(initial_q)
+    if violations:
+        raise UserInputError(f"scenario {name}: initial_q outside the joint limits: {'; '.join(violations)}")
+    period = scenario.controller.period
+    handle_start = model.handle_position(initial_q)
+
+    builder = DiagramBuilder()
+    station = make_station(
+        scenario.backend,
+        num_motors=3,
+        control_period=period,
+        add_mechanism=five_link_mechanism(
+            params, scenario.test_bed, getattr(scenario.backend, "time_step", period), handle_start
+        ),
+        initial_angles=initial_q,
+    )
+    builder.AddSystem(station.diagram)
+    controller = builder.AddSystem(make_five_link_controller(params, scenario.controller, model))
+    source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
+    builder.Connect(station.diagram.GetOutputPort(ENCODER_ANGLE), controller.GetInputPort(ENCODER_ANGLE))
+    builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
+    builder.Connect(source.get_output_port(), controller.GetInputPort(DESIRED_FORCE))
+
+    def log(port, signal):
+        # Log what the loop saw at each tick: a sample-and-hold taken with the tick's own updates, so
+        # the log reads a state and never makes the controller chain recompute for the logger.
+        sample = builder.AddNamedSystem(f"sample_{signal}", ZeroOrderHold(period, port.size()))
+        builder.Connect(port, sample.get_input_port())
+        loggers[signal] = LogVectorOutput(sample.get_output_port(), builder, publish_period=period)
+
+    loggers = {}
+    log(station.diagram.GetOutputPort(ENCODER_ANGLE), "encoder_angle")
+    log(controller.GetOutputPort(MOTOR_CURRENT), "motor_current")
+    log(controller.GetOutputPort(FAULT), "fault")
+    log(source.get_output_port(), "desired_force")
+    if station.mechanism is not None:
+        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state"), "plant_state")
+        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "joint_torque"), "joint_torque")
+        if isinstance(scenario.test_bed, ForceClamp):
+            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "sensor_force"), "sensor_force")
+        if meshcat is not None:
+            MeshcatVisualizer.AddToBuilder(
+                builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
+            )
+    diagram = builder.Build()
+    return BuiltScenario(name, scenario, diagram, station, controller, model, initial_q, loggers)
+
+
+def initial_context(built: BuiltScenario):
+    """A context with the device at rest at initial_q, loop closed (the encoders read the plant state)."""
+    diagram = built.diagram
+    context = diagram.CreateDefaultContext()
+    diagram.SetRandomContext(context, RandomGenerator(built.scenario.random_seed))
+    mechanism = built.station.mechanism
+    if mechanism is not None:
+        plant = mechanism.plant
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        elements = mechanism.device_elements
+        plant.SetPositions(plant_context, consistent_positions(plant, elements, built.initial_q))
+        plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
+        settle_amplifiers(built.station.diagram, context)
+    # Run the initialization events now (a driver's first encoder read, filters' first samples), so
+    # the loggers' sample-and-holds can start from the signals' values at t = 0 rather than from zero.
+    diagram.ExecuteInitializationEvents(context)
+    for signal in built.loggers:
+        sample = diagram.GetSubsystemByName(f"sample_{signal}")
+        sample_context = sample.GetMyMutableContextFromRoot(context)
+        sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
+    return context
+
+
+def simulate(name: str, scenario: Scenario, *, duration: float | None = None, meshcat=None) -> SimulationLog:
+    """Runs the scenario (for `duration` s, default the scenario's) and returns its log."""
+    built = build_scenario(name, scenario, meshcat)
+    context = initial_context(built)
+    simulator = Simulator(built.diagram, context)
+    if meshcat is not None:
+        simulator.set_target_realtime_rate(1.0)
+    simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # done in initial_context
+    end = scenario.duration if duration is None else duration
+    start = time.perf_counter()
+    simulator.AdvanceTo(end)
+    wall = time.perf_counter() - start
+    return _collect(built, context, wall)
+
+
+def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
+    signals = {}
+    times = None
+    for signal, logger in built.loggers.items():
+        data = logger.FindLog(context)
+        times = data.sample_times() if times is None else times
+        signals[signal] = data.data().T.copy()
+    mechanism = built.station.mechanism
+    if mechanism is not None:
+        plant = mechanism.plant
+        state = signals.pop("plant_state")
+        q = state[:, : plant.num_positions()]
+        signals["joint_angle"] = np.array([actuated_angles(plant, mechanism.device_elements, row) for row in q])
+        angles = signals["joint_angle"]
+    else:
+        angles = signals["encoder_angle"]  # a stub has no true state: the handle as measured
+    signals["handle_position"] = np.array([built.model.handle_position(theta) for theta in angles])
+    return SimulationLog(built.name, built.scenario, np.asarray(times), signals, wall)
+
+
+def summarize(log: SimulationLog) -> dict:
+    """The summary JSON of a run: scenario, duration, real-time factor and the scenario's metrics."""
+    out = {
+        "scenario": log.name,
+        "duration_s": float(log.time[-1]),
+        "realtime_factor": log.realtime_factor,
+        "backend": "sim" if isinstance(log.scenario.backend, SimulatedDevice) else "stub",
+        "max_abs_current_A": float(np.abs(log.signals["motor_current"]).max()),
+        "fault": bool(log.signals["fault"].max() > 0),
+    }
+    if isinstance(log.scenario.test_bed, ForceClamp):
+        out["desired_force_N"] = list(map(float, log.scenario.desired_force))
+        # Undefined (null) for a run that ends before the force has settled.
+        out["force_error_N"] = (
+            metrics.force_error(log.time, log.signals["sensor_force"], log.signals["desired_force"],
+                                after=FORCE_SETTLING_TIME)
+            if log.time[-1] >= FORCE_SETTLING_TIME else None
+        )
+    else:
+        out["handle_drift_m"] = metrics.handle_drift(log.signals["handle_position"])
+    return out

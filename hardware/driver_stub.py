@@ -1,0 +1,107 @@
+"""The hardware back-end: the station's ports over a Driver (read encoders, write currents).
+
+`DriverStation` is the LeafSystem that a real driver plugs into; `StubDriver` stands in for one, so the
+hardware path of a diagram can run and be tested without a device: it records every command and
+returns scripted or looped-back encoder values.
+"""
+
+import abc
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+
+
+class Driver(abc.ABC):
+    """What a device driver provides: one encoder read and one current write per control period."""
+
+    @abc.abstractmethod
+    def read_encoders(self) -> np.ndarray:
+        """Joint angles from the encoders (rad, joint side), one per motor."""
+
+    @abc.abstractmethod
+    def write_currents(self, currents: np.ndarray) -> None:
+        """Commands the amplifiers (A), one per motor."""
+
+
+@dataclass
+class DriverStub:
+    """Scenario choice (`!DriverStub {}`) of the stub back-end.
+
+    Encoder values: the script, one row per control period (cycled), when given; else loop-back,
+    initial angles + loopback_gain * last commanded current.
+    """
+
+    encoder_script: list[list[float]] = field(default_factory=list)  # rad, rows of one value per motor
+    loopback_gain: float = 0.0  # rad/A
+
+
+class StubDriver(Driver):
+    """A Driver with no device: keeps every command, answers with scripted or looped-back angles."""
+
+    def __init__(self, initial_angles, encoder_script=(), loopback_gain: float = 0.0):
+        self.initial_angles = np.asarray(initial_angles, dtype=float)
+        self.script = [np.asarray(row, dtype=float) for row in encoder_script]
+        for row in self.script:
+            if row.shape != self.initial_angles.shape:
+                raise ValueError(
+                    f"encoder_script rows need {self.initial_angles.size} values, got {row.size}"
+                )
+        self.loopback_gain = float(loopback_gain)
+        self.commands: list[np.ndarray] = []
+        self._reads = 0
+
+    def read_encoders(self) -> np.ndarray:
+        if self.script:
+            value = self.script[self._reads % len(self.script)]
+        elif self.commands:
+            value = self.initial_angles + self.loopback_gain * self.commands[-1]
+        else:
+            value = self.initial_angles
+        self._reads += 1
+        return value.copy()
+
+    def write_currents(self, currents: np.ndarray) -> None:
+        self.commands.append(np.array(currents, dtype=float))
+
+
+class DriverStation(LeafSystem):
+    """The hardware station: once per period, write the commanded currents and read the encoders.
+
+    .. pydrake_system::
+
+        name: DriverStation
+        input_ports:
+        - motor_current
+        output_ports:
+        - encoder_angle
+
+    motor_current (A) and encoder_angle (rad, joint side), one entry per motor. The encoder output
+    holds the last reading (read at initialization, then every period after the write), so the
+    controller sees a sampled signal exactly as from the simulated device.
+
+    Args:
+        driver: the Driver to talk to.
+        num_motors: number of motors.
+        period: control period (s).
+    """
+
+    def __init__(self, driver: Driver, num_motors: int, period: float):
+        super().__init__()
+        self._driver = driver
+        self._current = self.DeclareVectorInputPort(MOTOR_CURRENT, num_motors)
+        state = self.DeclareDiscreteState(num_motors)
+        self.DeclareStateOutputPort(ENCODER_ANGLE, state)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._exchange)
+        self.DeclareInitializationDiscreteUpdateEvent(self._first_read)
+
+    def _first_read(self, context, discrete_state):
+        discrete_state.set_value(0, self._driver.read_encoders())
+        return EventStatus.Succeeded()
+
+    def _exchange(self, context, discrete_state):
+        self._driver.write_currents(self._current.Eval(context))
+        discrete_state.set_value(0, self._driver.read_encoders())
+        return EventStatus.Succeeded()

@@ -1,0 +1,54 @@
+"""One station factory, two back-ends, one port contract (station_contract.py).
+
+The controller connects to `motor_current` and `encoder_angle` by name; the scenario's backend tag
+(`!SimulatedDevice {}` or `!DriverStub {}`) decides what is behind them.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Union
+
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from hapticsim.hardware.driver_stub import DriverStation, DriverStub, StubDriver
+from hapticsim.hardware.simulated_device import MechanismPlant, SimulatedDevice, make_simulated_device
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, check_station
+
+Backend = Union[SimulatedDevice, DriverStub]
+
+
+@dataclass
+class Station:
+    """A built station: the Diagram, and what its back-end holds (the plant, or the driver)."""
+
+    diagram: Diagram
+    mechanism: MechanismPlant | None  # simulated back-end only
+    driver: StubDriver | None  # stub back-end only
+
+
+def make_station(
+    backend: Backend,
+    *,
+    num_motors: int,
+    control_period: float,
+    add_mechanism: Callable[[DiagramBuilder], MechanismPlant],
+    initial_angles,
+) -> Station:
+    """Builds the back-end the scenario chose; both export exactly the contract ports (+ sim_ ones)."""
+    if isinstance(backend, SimulatedDevice):
+        diagram, mechanism = make_simulated_device(backend, add_mechanism, control_period)
+        station = Station(diagram, mechanism, None)
+    elif isinstance(backend, DriverStub):
+        driver = StubDriver(initial_angles, backend.encoder_script, backend.loopback_gain)
+        builder = DiagramBuilder()
+        system = builder.AddNamedSystem("driver", DriverStation(driver, num_motors, control_period))
+        builder.ExportInput(system.get_input_port(), MOTOR_CURRENT)
+        builder.ExportOutput(system.get_output_port(), ENCODER_ANGLE)
+        diagram = builder.Build()
+        diagram.set_name("driver_stub")
+        station = Station(diagram, None, driver)
+    else:
+        raise TypeError(f"unknown station backend {type(backend).__name__}")
+    check_station(station.diagram, num_motors)
+    station.diagram.set_name("station")
+    return station

@@ -1,0 +1,107 @@
+"""Scenario files, overrides and the `hapticsim simulate` command as a user runs them."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from hapticsim.diagrams import metrics
+from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.scenarios import apply_overrides, builtin_scenario_names, load_scenario, with_backend
+from hapticsim.diagrams.test_beds import ForceClamp
+from hapticsim.hardware.driver_stub import DriverStub
+
+
+def test_builtin_scenarios_are_the_three_named():
+    assert set(builtin_scenario_names()) >= {"five-link-hold", "five-link-force-display", "five-link-free-fall"}
+    _, display = load_scenario("five-link-force-display")
+    assert isinstance(display.test_bed, ForceClamp)
+    _, fall = load_scenario("five-link-free-fall")
+    assert not (fall.controller.gravity or fall.controller.inertia or fall.controller.friction)
+
+
+def write(tmp_path, text):
+    path = tmp_path / "mine.yaml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_a_scenario_file_with_tags_loads(tmp_path):
+    name, scenario = load_scenario(write(tmp_path, "duration: 0.5\nbackend: !DriverStub {loopback_gain: 0.1}\n"))
+    assert name == "mine" and scenario.duration == 0.5
+    assert isinstance(scenario.backend, DriverStub) and scenario.backend.loopback_gain == 0.1
+
+
+@pytest.mark.parametrize("text, message", [
+    ("durashun: 1\n", "durashun"),
+    ("duration: -1\n", "duration"),
+    ("controller: {derivative_cutoff_hz: 900}\n", "derivative_cutoff_hz"),
+    ("initial_q: [0, 0]\n", "initial_q"),
+    ("controller: {friction_estimate: {coulomb: [-1, 0, 0]}}\n", "coulomb"),
+    ("test_bed: !ForceClamp {stiffness: -5}\n", "ForceClamp"),
+])
+def test_bad_scenario_files_are_refused(tmp_path, text, message):
+    with pytest.raises(UserInputError, match=message) as error:
+        load_scenario(write(tmp_path, text))
+    assert "\n" not in str(error.value)
+
+
+def test_overrides_set_nested_fields_and_refuse_unknown_keys_and_types():
+    _, scenario = load_scenario("five-link-hold")
+    changed = apply_overrides(scenario, ["controller.inertia=true", "desired_force=[1, 2, 3]", "duration=2"])
+    assert changed.controller.inertia is True and changed.desired_force == [1, 2, 3] and changed.duration == 2.0
+    assert scenario.controller.inertia is False  # the original is untouched
+    for bad in ("controller.inertai=true", "duration=fast", "controller.inertia=3", "nokey"):
+        with pytest.raises(UserInputError):
+            apply_overrides(scenario, [bad])
+
+
+def test_backend_switch_to_stub_drops_the_test_bed():
+    _, scenario = load_scenario("five-link-force-display")
+    stub = with_backend(scenario, "stub")
+    assert isinstance(stub.backend, DriverStub) and not isinstance(stub.test_bed, ForceClamp)
+
+
+def test_metrics():
+    p = np.array([[0, 0, 0], [0.001, 0, 0], [0, 0.003, 0.004], [0, 0, 0]], dtype=float)
+    assert metrics.handle_drift(p) == pytest.approx(0.005)
+    t = np.array([0.0, 0.4, 0.5, 0.6])
+    desired = np.tile([0.0, 0.0, 1.0], (4, 1))
+    measured = np.array([[0, 0, 0], [0, 0, 5], [0, 0, 1.2], [0, 0.3, 1.0]], dtype=float)
+    assert metrics.force_error(t, measured, desired, after=0.5) == pytest.approx(0.3)
+    with pytest.raises(ValueError):
+        metrics.force_error(t, measured, desired, after=1.0)
+
+
+def test_simulate_cli_writes_log_figure_and_summary(tmp_path):
+    summary_path = tmp_path / "summary.json"
+    result = subprocess.run(
+        ["hapticsim", "simulate", "five-link-force-display", "--duration", "0.6", "--out", str(tmp_path),
+         "--json", str(summary_path), "--set", "desired_force=[0, 2.0, 0]"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(summary_path.read_text())
+    assert {"scenario", "duration_s", "realtime_factor", "desired_force_N", "force_error_N"} <= set(summary)
+    assert summary["scenario"] == "five-link-force-display" and summary["duration_s"] == pytest.approx(0.6)
+    assert summary["desired_force_N"] == [0, 2.0, 0] and summary["force_error_N"] < 0.1
+    log = np.load(tmp_path / "five-link-force-display.npz")
+    assert log["sensor_force"].shape == (len(log["time"]), 3)
+    assert (tmp_path / "five-link-force-display.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_simulate_cli_hold_summary_on_the_stub(tmp_path):
+    result = subprocess.run(
+        ["hapticsim", "simulate", "five-link-hold", "--backend", "stub", "--duration", "0.2", "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "five-link-hold.json").read_text())
+    assert summary["backend"] == "stub" and summary["handle_drift_m"] == 0.0
+
+
+@pytest.mark.parametrize("args", [["simulate", "nope"], ["simulate", "five-link-hold", "--set", "x=1"],
+                                  ["simulate", "five-link-hold", "--duration", "-1"]])
+def test_simulate_cli_user_errors(args):
+    result = subprocess.run(["hapticsim", *args], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.strip().count("\n") == 0

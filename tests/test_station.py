@@ -1,0 +1,110 @@
+"""One port contract, two back-ends: the same controller diagram runs against the simulated device and the
+driver stub."""
+
+import numpy as np
+import pytest
+
+from hapticsim.diagrams.five_link.model import FiveLinkModel
+from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.five_link.station_plant import five_link_mechanism
+from hapticsim.diagrams.scenarios import apply_overrides, load_scenario, with_backend
+from hapticsim.diagrams.simulation import build_scenario, simulate
+from hapticsim.diagrams.test_beds import Free
+from hapticsim.hardware.driver_stub import DriverStub, StubDriver
+from hapticsim.hardware.simulated_device import SimulatedDevice
+from hapticsim.hardware.station import make_station
+from hapticsim.hardware.station_contract import SIMULATION_ONLY_PREFIX, contract_ports
+
+
+def stations():
+    params = load_five_link_parameters()
+    q0 = params.home_configuration()
+    common = dict(num_motors=3, control_period=1e-3, initial_angles=q0,
+                  add_mechanism=five_link_mechanism(params, Free(), 1e-3, FiveLinkModel(params).handle_position(q0)))
+    return make_station(SimulatedDevice(), **common), make_station(DriverStub(), **common)
+
+
+def test_both_backends_export_identical_contract_ports():
+    sim, stub = stations()
+    assert contract_ports(sim.diagram) == contract_ports(stub.diagram) == {
+        "motor_current": ("input", 3), "encoder_angle": ("output", 3)}
+    # The stub exports nothing else; the simulated device's extras are outputs marked simulation-only.
+    assert stub.diagram.num_input_ports() == 1 and stub.diagram.num_output_ports() == 1
+    extras = [sim.diagram.get_output_port(i).get_name() for i in range(sim.diagram.num_output_ports())]
+    assert all(name.startswith(SIMULATION_ONLY_PREFIX) for name in extras if name != "encoder_angle")
+    assert sim.diagram.num_input_ports() == 1
+
+
+@pytest.mark.parametrize("backend", ["sim", "stub"])
+def test_controller_and_station_meet_only_on_contract_ports(backend):
+    name, scenario = load_scenario("five-link-hold")
+    built = build_scenario(name, with_backend(scenario, backend))
+    station, controller = built.station.diagram, built.controller
+    links = set()
+    for (to_system, to_port), (from_system, from_port) in built.diagram.connection_map().items():
+        if {to_system.get_name(), from_system.get_name()} == {station.get_name(), controller.get_name()}:
+            links.add((from_system.get_output_port(from_port).get_name(), to_system.get_input_port(to_port).get_name()))
+    assert links == {("encoder_angle", "encoder_angle"), ("motor_current", "motor_current")}
+
+
+def test_stub_driver_records_the_commands_the_controller_computes_from_scripted_encoders():
+    """The same controller against the stub: scripted angles in, the gravity-compensation currents out."""
+    params = load_five_link_parameters()
+    model = FiveLinkModel(params)
+    script = [[0.0, 0.6, -0.2], [0.1, 0.7, -0.1]]
+    name, scenario = load_scenario("five-link-hold")
+    scenario = with_backend(scenario, "stub")
+    scenario.backend = DriverStub(encoder_script=script)
+    built = build_scenario(name, scenario)
+    from pydrake.systems.analysis import InitializeParams, Simulator
+
+    from hapticsim.diagrams.simulation import initial_context
+
+    context = initial_context(built)
+    simulator = Simulator(built.diagram, context)
+    simulator.Initialize(InitializeParams(suppress_initialization_events=True))
+    simulator.AdvanceTo(0.02)
+    driver = built.station.driver
+    assert len(driver.commands) >= 20
+    K, G = np.asarray(params.K), np.asarray(params.G)
+    step = 2 * 5.0 / 2**12  # the 12-bit DAC
+    seen = set()
+    for command in driver.commands[2:]:
+        # Each command is the gravity torque at one of the scripted configurations, quantized.
+        matches = [i for i, q in enumerate(script)
+                   if np.allclose(command, np.round(model.gravity_torque(q) / (K * G) / step) * step, atol=1e-12)]
+        assert matches, command
+        seen.update(matches)
+    assert seen == {0, 1}
+
+
+def test_stub_loops_back_commanded_current():
+    driver = StubDriver([0.1, 0.2, 0.3], loopback_gain=0.5)
+    np.testing.assert_allclose(driver.read_encoders(), [0.1, 0.2, 0.3])
+    driver.write_currents(np.array([1.0, -2.0, 0.0]))
+    np.testing.assert_allclose(driver.read_encoders(), [0.6, -0.8, 0.3])
+    assert len(driver.commands) == 1
+    with pytest.raises(ValueError, match="encoder_script"):
+        StubDriver([0.0, 0.0, 0.0], encoder_script=[[1.0, 2.0]])
+
+
+def test_stub_backend_runs_the_scenario_end_to_end():
+    name, scenario = load_scenario("five-link-hold")
+    log = simulate(name, with_backend(scenario, "stub"), duration=0.1)
+    assert "joint_angle" not in log.signals  # no plant behind a stub
+    np.testing.assert_allclose(log.signals["encoder_angle"], np.tile([0.0, 0.6, -0.2], (len(log.time), 1)))
+    assert np.abs(log.signals["motor_current"]).max() > 0.5  # gravity compensation currents
+
+
+def test_encoders_quantize_at_the_motor():
+    """A joint-side reading moves in steps of 2 pi / (counts * G)."""
+    name, scenario = load_scenario("five-link-free-fall")
+    scenario = apply_overrides(scenario, ["backend.encoder_counts_per_revolution=400"])
+    log = simulate(name, scenario, duration=0.3)
+    params = load_five_link_parameters()
+    for i in range(3):
+        step = 2 * np.pi / (400 * params.G[i])
+        counts = log.signals["encoder_angle"][:, i] / step
+        np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)
+        # and the reading is within one count of the true angle
+        assert np.abs(log.signals["encoder_angle"][:, i] - log.signals["joint_angle"][:, i]).max() <= step + 1e-12
