@@ -20,8 +20,9 @@ from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
 def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
     """Wall time of one 1 kHz update of the whole five-link chain (every term on), in microseconds.
 
-    The controller runs alone on a moving encoder signal; one tick is: new encoder reading, the
-    discrete updates at that instant, and the motor-current output.
+    The controller runs alone on a moving encoder signal; one tick is what the hardware loop does:
+    a new encoder reading, the motor-current command computed from it, then the discrete updates
+    (filters, fault latch) of that instant, which reuse the values just computed.
     """
     params = load_five_link_parameters()
     config = ControllerConfig(gravity=True, inertia=True, coriolis=True, friction=True)
@@ -40,16 +41,20 @@ def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
         theta = home + 0.05 * np.sin(2 * np.pi * 2.0 * k * h + np.array([0.0, 1.0, 2.0]))
         start = time.perf_counter()
         encoder.FixValue(context, theta)
-        simulator.AdvanceTo(k * h)
         current.Eval(context)
+        simulator.AdvanceTo(k * h)
         samples.append(time.perf_counter() - start)
     samples = np.array(samples[warmup:]) * 1e6
     return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "ticks": ticks}
 
 
 def five_link_realtime_factor(repetitions: int = 3, duration: float = 5.0) -> dict:
-    """Simulated seconds per wall second of the closed-loop `five-link-hold` scenario (median)."""
+    """Simulated seconds per wall second of the closed-loop `five-link-hold` scenario (median).
+
+    One short run first, not counted: the first simulations of a process run markedly slower here.
+    """
     name, scenario = load_scenario("five-link-hold")
+    simulate(name, scenario, duration=1.0)
     factors = [simulate(name, scenario, duration=duration).realtime_factor for _ in range(repetitions)]
     return {"median": statistics.median(factors), "runs": factors, "scenario": name, "duration_s": duration}
 

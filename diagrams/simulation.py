@@ -3,6 +3,7 @@
 `simulate(scenario)` returns a SimulationLog; the command line, tests and notebooks all go through it.
 """
 
+import gc
 import time
 from dataclasses import dataclass, field
 
@@ -165,7 +166,15 @@ def simulate(name: str, scenario: Scenario, *, duration: float | None = None, me
     simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # done in initial_context
     end = scenario.duration if duration is None else duration
     start = time.perf_counter()
-    simulator.AdvanceTo(end)
+    # The loop allocates many short-lived objects that reference counting frees; a cyclic collection
+    # pass in the middle of it is pure overhead (about 6 % of a run).
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        simulator.AdvanceTo(end)
+    finally:
+        if collecting:
+            gc.enable()
     wall = time.perf_counter() - start
     return _collect(built, context, wall)
 
