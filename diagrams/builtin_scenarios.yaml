@@ -38,3 +38,27 @@ five-link-free-fall:
   backend: !SimulatedDevice
     friction: {coulomb: [0.02, 0.03, 0.03], viscous: [0.002, 0.002, 0.002]}
   test_bed: !Free {}
+
+five-link-parasitic-force:
+  # Fig. 9 / Fig. 10: a linear stage drags the handle along +x (5 m/s^2 up to 0.5 m/s, see LinearStage
+  # in diagrams/test_beds.py) while the device commands zero force; the sensor between stage and handle
+  # reads the parasitic force. Start at theta1 = +0.35 (x = -0.21 m); the constant-speed tail runs from
+  # x = -0.125 m to its mirror point +0.125 m, where the run ends. Cases (`hapticsim experiment
+  # parasitic-force`): none = all compensation off (as here), dynamics = gravity + inertia,
+  # dynamics+coulomb = gravity + inertia + friction.
+  # Friction [fit]: the same Coulomb level on each joint (nothing tells the joints apart), 0.33 N*m,
+  # gives the paper's 0.8 N uncompensated tail (0.80 N); the friction estimate equals it. The tanh
+  # smoothing is 0.05 rad/s: at 0.01 rad/s this level chatters at rest in the explicit 1 ms step (see
+  # FrictionParameters). In the tail theta1 turns at about 0.9 rad/s, far above it; theta2 and theta3
+  # reverse at x = 0, where the smoothing spreads their friction's reversal over about 1 cm either side.
+  device: five-link
+  initial_q: [0.35, 0.6, -0.2]
+  duration: 0.82
+  controller:
+    gravity: false
+    inertia: false
+    friction: false
+    friction_estimate: {coulomb: [0.33, 0.33, 0.33], viscous: [0.002, 0.002, 0.002], smoothing_velocity: 0.05}
+  backend: !SimulatedDevice
+    friction: {coulomb: [0.33, 0.33, 0.33], viscous: [0.002, 0.002, 0.002], smoothing_velocity: 0.05}
+  test_bed: !LinearStage {}

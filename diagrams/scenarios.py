@@ -1,12 +1,14 @@
 """Scenarios: a typed dataclass per run, loaded from YAML; the built-in ones live in builtin_scenarios.yaml.
 
 Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}` or `!DriverStub
-{...}`) and the test bed (`!Free {}` or `!ForceClamp {...}`). Unknown keys are refused.
+{...}`) and the test bed (`!Free {}`, `!ForceClamp {...}` or `!LinearStage {...}`, fields and units in
+diagrams/test_beds.py). Unknown keys are refused.
 """
 
 import copy
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -16,12 +18,13 @@ from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.controller_config import ControllerConfig
 from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.test_beds import ForceClamp, Free, TestBed
+from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, TestBed
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
 
 DEVICES = ("five-link",)
+_EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 @dataclass
@@ -35,6 +38,9 @@ class Scenario:
     random_seed: int = 0  # seeds every random element of the run
     desired_force: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # N, base frame
     desired_force_start: float = 0.0  # s, when desired_force is switched on (zero before)
+    # Hz; 0: desired_force is held from desired_force_start; > 0: the command is the sine
+    # desired_force * sin(2 pi f (t - desired_force_start)) from then on (below the controller's Nyquist)
+    desired_force_frequency_hz: float = 0.0
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     backend: Backend = field(default_factory=SimulatedDevice)
     test_bed: TestBed = field(default_factory=Free)
@@ -50,6 +56,12 @@ class Scenario:
             if len(self.desired_force) != 3 or not all(math.isfinite(f) for f in self.desired_force):
                 raise ValueError(f"desired_force needs 3 finite values in N (got {self.desired_force})")
             self.controller.validate("controller")
+            nyquist = 0.5 / self.controller.period
+            if not (math.isfinite(self.desired_force_frequency_hz) and 0 <= self.desired_force_frequency_hz < nyquist):
+                raise ValueError(
+                    f"desired_force_frequency_hz must lie in [0, {nyquist:g}) Hz, below the controller's "
+                    f"Nyquist frequency (got {self.desired_force_frequency_hz})"
+                )
             if isinstance(self.backend, SimulatedDevice):
                 self.backend.validate()
                 if abs(self.backend.time_step - self.controller.period) > 1e-12:
@@ -57,10 +69,12 @@ class Scenario:
                         "backend.time_step must equal controller.period (the plant steps once per "
                         f"control period; got {self.backend.time_step} and {self.controller.period})"
                     )
-            if isinstance(self.test_bed, ForceClamp):
+            if isinstance(self.test_bed, SENSOR_TEST_BEDS):
                 self.test_bed.validate()
                 if not isinstance(self.backend, SimulatedDevice):
-                    raise ValueError("a ForceClamp test bed needs the SimulatedDevice backend")
+                    raise ValueError(
+                        f"a {type(self.test_bed).__name__} test bed needs the SimulatedDevice backend"
+                    )
         except ValueError as error:
             raise UserInputError(f"{name}: {error}") from None
         return self
@@ -114,6 +128,9 @@ def apply_overrides(scenario: Scenario, assignments: list[str]) -> Scenario:
             raise UserInputError(f"--set {key}: unknown scenario key {leaf!r}")
         value = yaml.safe_load(text)
         old = getattr(target, leaf)
+        numeric = isinstance(old, (int, float)) and not isinstance(old, bool)
+        if numeric and isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(text.strip()):
+            value = float(text)  # YAML 1.1 reads 1e5 or 2.0e5 (no exponent sign, or no dot) as a string
         if isinstance(old, bool):
             ok = isinstance(value, bool)
         elif isinstance(old, (int, float)):
@@ -147,4 +164,4 @@ def with_backend(scenario: Scenario, backend: str | None) -> Scenario:
 
 
 __all__ = ["Scenario", "load_scenario", "apply_overrides", "with_backend", "builtin_scenario_names",
-           "ForceClamp", "Free"]
+           "ForceClamp", "Free", "LinearStage"]

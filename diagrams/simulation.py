@@ -11,19 +11,20 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import InitializeParams, Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
 from hapticsim.diagrams import metrics
 from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.evaluation import parasitic_force
 from hapticsim.diagrams.five_link.controller import DESIRED_FORCE, FAULT, make_five_link_controller
 from hapticsim.diagrams.five_link.model import FiveLinkModel
 from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.five_link.plant import actuated_angles, consistent_positions
 from hapticsim.diagrams.five_link.station_plant import five_link_mechanism
 from hapticsim.diagrams.scenarios import Scenario
-from hapticsim.diagrams.test_beds import ForceClamp
+from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, LinearStage
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
@@ -61,8 +62,23 @@ class SimulationLog:
         return float(self.time[-1] / self.wall_time_s) if self.wall_time_s > 0 else float("inf")
 
 
+class _SineForce(LeafSystem):
+    """force * sin(2 pi f (t - start)) from start on, zero before (N, 3); a function of time alone."""
+
+    def __init__(self, force, frequency_hz, start):
+        super().__init__()
+        self._force, self._w, self._start = np.asarray(force, dtype=float), 2 * np.pi * frequency_hz, start
+        self.DeclareVectorOutputPort("force", 3, self._calc, prerequisites_of_calc={self.time_ticket()})
+
+    def _calc(self, context, output):
+        t = context.get_time() - self._start
+        output.SetFromVector(self._force * np.sin(self._w * t) if t >= 0 else np.zeros(3))
+
+
 def _desired_force_source(scenario: Scenario):
     force = np.asarray(scenario.desired_force, dtype=float)
+    if scenario.desired_force_frequency_hz > 0:
+        return _SineForce(force, scenario.desired_force_frequency_hz, scenario.desired_force_start)
     if scenario.desired_force_start <= 0:
         return ConstantVectorSource(force)
     # Zero until desired_force_start, then the force. A zero-order hold keeps each segment's first
@@ -76,8 +92,9 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     """Composes station + controller + desired-force source + loggers for a five-link scenario.
 
     Logged signals: encoder_angle (rad), motor_current (A), desired_force (N), fault; with the
-    simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), and with a
-    force clamp sensor_force (N).
+    simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), with a force
+    clamp or a linear stage sensor_force (N, the force the handle exerts on the sensor), and with a
+    linear stage stage_state ([x (m), v (m/s)], the stage's travel from its start).
     """
     try:
         params = load_five_link_parameters(scenario.parameters or None)
@@ -123,8 +140,10 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     if station.mechanism is not None:
         log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state"), "plant_state")
         log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "joint_torque"), "joint_torque")
-        if isinstance(scenario.test_bed, ForceClamp):
+        if isinstance(scenario.test_bed, SENSOR_TEST_BEDS):
             log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "sensor_force"), "sensor_force")
+        if isinstance(scenario.test_bed, LinearStage):
+            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "stage_state"), "stage_state")
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
@@ -217,6 +236,9 @@ def summarize(log: SimulationLog) -> dict:
                                 after=FORCE_SETTLING_TIME)
             if log.time[-1] >= FORCE_SETTLING_TIME else None
         )
+    elif isinstance(log.scenario.test_bed, LinearStage):
+        # The parasitic force (Fig. 10): peak_N, tail_N, ringing_N (null where the run is too short).
+        out.update(parasitic_force.stage_metrics(log.time, log.signals["sensor_force"], log.scenario.test_bed))
     else:
         out["handle_drift_m"] = metrics.handle_drift(log.signals["handle_position"])
     return out
