@@ -102,6 +102,44 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_evaluate(args) -> int:
+    from hapticsim.diagrams.evaluation.five_link import EvaluationSettings, evaluate_five_link
+    from hapticsim.diagrams.files import write_json
+    from hapticsim.diagrams.report import Progress
+
+    params = _device_parameters(args.device, args.params)
+    settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
+    result = evaluate_five_link(params, settings, out_dir=args.out or "out/evaluate", progress=Progress())
+    if args.json:
+        write_json(args.json, result)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+def cmd_experiment(args) -> int:
+    from hapticsim.diagrams.evaluation.five_link import EvaluationSettings
+    from hapticsim.diagrams.evaluation.parasitic_force import run_parasitic_force
+    from hapticsim.diagrams.files import write_json
+    from hapticsim.diagrams.report import Progress
+
+    settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
+    result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
+                                 progress=Progress())
+    if args.json:
+        write_json(args.json, result)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+def cmd_report(args) -> int:
+    from hapticsim.diagrams.evaluation.five_link import EvaluationSettings, five_link_report
+
+    settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
+    page = five_link_report(args.out, settings)
+    print(f"report: {page}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="hapticsim", description="Models and evaluations of 3-DOF haptic devices.")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -133,6 +171,26 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--out", help="directory for the log and figure (default: out/NAME)")
     simulate.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
     simulate.set_defaults(run=cmd_simulate)
+
+    evaluate = commands.add_parser("evaluate", help="workspace, maximum force, bandwidth and resolution of a device")
+    evaluate.add_argument("device", choices=DEVICES)
+    evaluate.add_argument("--params", help="YAML parameter file overriding the defaults")
+    evaluate.add_argument("--json", help="also write the results here")
+    evaluate.add_argument("--out", help="directory for the figures (default: out/evaluate)")
+    evaluate.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
+    evaluate.set_defaults(run=cmd_evaluate)
+
+    experiment = commands.add_parser("experiment", help="run one of the papers' experiments")
+    experiment.add_argument("name", choices=("parasitic-force",))
+    experiment.add_argument("--json", help="also write the results here")
+    experiment.add_argument("--out", help="directory for the figures (default: out/NAME)")
+    experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
+    experiment.set_defaults(run=cmd_experiment)
+
+    report = commands.add_parser("report", help="evaluate the five-link device and write DIR/index.html")
+    report.add_argument("--out", default="out/report", help="report directory (default: out/report)")
+    report.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
+    report.set_defaults(run=cmd_report)
 
     bench = commands.add_parser("bench", help="benchmark the control loop and the closed-loop simulation")
     bench.add_argument("--json", help="also write the results here")

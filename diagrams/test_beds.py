@@ -37,9 +37,13 @@ class ForceClamp:
     position; it reads the force the handle exerts on it, k (p - p0) + c v, in the base frame. Its
     stiffness is that of sensor plus clamp; the value is kept below what a 1 ms explicit step can
     integrate stably for the handle's effective mass (k h^2 / m << 4).
+
+    The default stiffness is fitted: with the handle's effective mass it sets the resonance that
+    limits the measured force bandwidth, and 3e4 N/m puts the default device's y bandwidth near the
+    paper's 70 Hz (Fig. 7); the paper does not give its fixture's stiffness.
     """
 
-    stiffness: float = 2.0e4  # N/m
+    stiffness: float = 3.0e4  # N/m
     damping: float = 60.0  # N*s/m
 
     def validate(self):

@@ -1,0 +1,67 @@
+"""`hapticsim evaluate`, `experiment parasitic-force` and `report` as a user runs them (quick settings)."""
+
+import json
+import re
+import subprocess
+
+import pytest
+
+
+def hapticsim(*args, timeout=600):
+    result = subprocess.run(["hapticsim", *args], capture_output=True, text=True, timeout=timeout)
+    assert result.returncode == 0, result.stderr
+    return result
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    result = hapticsim("report", "--quick", "--out", str(out))
+    assert "parasitic-force" in result.stderr and "workspace" in result.stderr  # progress was shown
+    return out
+
+
+def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
+    page = (report_dir / "index.html").read_text()
+    for paper_figure in ("60 x 30 x 80 cm", "14 N", "5-6 N", "70 Hz", "0.007 N", "1.5 N -&gt; 1.0 N", "0.8 N -&gt; 0.4 N"):
+        assert paper_figure in page
+    images = re.findall(r'<img src="([^"]+)"', page)
+    assert len(images) >= 6
+    for name in images:
+        assert (report_dir / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
+    data = json.loads((report_dir / "report.json").read_text())
+    evaluation, parasitic = data["evaluation"], data["parasitic_force"]
+    assert {"workspace_m", "workspace_volume_m3", "max_continuous_force_N", "max_manipulability_force_N",
+            "bandwidth_Hz", "force_resolution_N"} <= set(evaluation)
+    directions = {"+x", "-x", "+y", "-y", "+z", "-z"}
+    assert set(evaluation["max_continuous_force_N"]) == directions == set(evaluation["max_manipulability_force_N"])
+    assert set(evaluation["bandwidth_Hz"]) == {"x", "y", "z"}
+    # The best point gives at least what the point of maximum manipulability gives, in every direction.
+    for d in directions:
+        assert evaluation["max_continuous_force_N"][d] >= evaluation["max_manipulability_force_N"][d] - 1e-9
+    assert set(parasitic["cases"]) == {"none", "dynamics", "dynamics+coulomb"}
+    for case in parasitic["cases"].values():
+        assert {"peak_N", "tail_N", "ringing_N"} <= set(case)
+    # Coulomb compensation lowers the tail the operator feels.
+    assert parasitic["cases"]["dynamics+coulomb"]["tail_N"] < parasitic["cases"]["none"]["tail_N"]
+    assert len(parasitic["cutoff_sweep"]["cutoff_Hz"]) == len(parasitic["cutoff_sweep"]["ringing_N"])
+
+
+def test_evaluate_json_has_exactly_the_documented_keys(tmp_path):
+    path = tmp_path / "e.json"
+    hapticsim("evaluate", "five-link", "--quick", "--out", str(tmp_path), "--json", str(path))
+    data = json.loads(path.read_text())
+    assert {"workspace_m", "workspace_volume_m3", "max_continuous_force_N", "max_manipulability_force_N",
+            "bandwidth_Hz", "force_resolution_N"} <= set(data)
+    assert len(data["workspace_m"]) == 3 and all(0.1 < e < 2.0 for e in data["workspace_m"])
+
+
+def test_bad_parameter_file_stops_evaluate_with_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("M_A: 1.0\n")
+    result = subprocess.run(["hapticsim", "evaluate", "five-link", "--params", str(bad)],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "M_A" in result.stderr and "Traceback" not in result.stderr
