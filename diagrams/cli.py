@@ -41,6 +41,16 @@ def _device_parameters(device: str, path):
     raise UserInputError(f"unknown device {device!r}; choose from {', '.join(DEVICES)}")
 
 
+def _emit(result: dict, json_path) -> int:
+    """Prints a command's result as JSON and, if asked, writes it (atomically) to json_path."""
+    from hapticsim.diagrams.files import write_json
+
+    if json_path:
+        write_json(json_path, result)
+    print(json.dumps(result, indent=2))
+    return 0
+
+
 def cmd_inspect(args) -> int:
     from hapticsim.diagrams.five_link.inspection import format_inspection, inspect_five_link
 
@@ -93,42 +103,30 @@ def cmd_simulate(args) -> int:
 
 def cmd_bench(args) -> int:
     from hapticsim.diagrams.bench import run_bench
-    from hapticsim.diagrams.files import write_json
 
     result = run_bench(progress=lambda line: print(line, file=sys.stderr, flush=True))
-    if args.json:
-        write_json(args.json, result)
-    print(json.dumps(result, indent=2))
-    return 0
+    return _emit(result, args.json)
 
 
 def cmd_evaluate(args) -> int:
     from hapticsim.diagrams.evaluation.five_link import EvaluationSettings, evaluate_five_link
-    from hapticsim.diagrams.files import write_json
     from hapticsim.diagrams.report import Progress
 
-    params = _device_parameters(args.device, args.params)
+    _device_parameters(args.device, args.params)  # refuse a bad file before any work
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
-    result = evaluate_five_link(params, settings, out_dir=args.out or "out/evaluate", progress=Progress())
-    if args.json:
-        write_json(args.json, result)
-    print(json.dumps(result, indent=2))
-    return 0
+    result = evaluate_five_link(args.params, settings, out_dir=args.out or "out/evaluate", progress=Progress())
+    return _emit(result, args.json)
 
 
 def cmd_experiment(args) -> int:
     from hapticsim.diagrams.evaluation.five_link import EvaluationSettings
     from hapticsim.diagrams.evaluation.parasitic_force import run_parasitic_force
-    from hapticsim.diagrams.files import write_json
     from hapticsim.diagrams.report import Progress
 
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
                                  progress=Progress())
-    if args.json:
-        write_json(args.json, result)
-    print(json.dumps(result, indent=2))
-    return 0
+    return _emit(result, args.json)
 
 
 def cmd_report(args) -> int:

@@ -6,7 +6,6 @@ paper's, plus DIR/report.json with all the numbers.
 """
 
 import html
-import json
 import time
 from pathlib import Path
 
@@ -112,4 +111,4 @@ def write_report(out_dir, evaluation: dict, parasitic: dict, figures: dict[str, 
     return write_atomically(out_dir / "index.html", lambda tmp: tmp.write_text(page))
 
 
-__all__ = ["Progress", "comparison_rows", "render_html", "write_report", "json"]
+

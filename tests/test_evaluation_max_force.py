@@ -170,3 +170,16 @@ def test_max_force_refuses_bad_arguments(model, five_link_params):
         force_sweep("w", [1.0], initial_q=[0.0, 0.6, -0.3])
     with pytest.raises(UserInputError, match="commanded_N"):
         force_sweep("x", [], initial_q=[0.0, 0.6, -0.3])
+
+
+def test_simulated_sweep_runs_the_device_of_the_given_parameter_file(tmp_path):
+    """A user's parameter file reaches the simulated measurement, not only the static analysis."""
+    from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+
+    path = tmp_path / "geared.yaml"
+    path.write_text("G: [20.0, 10.7, 10.7]\n")
+    params = load_five_link_parameters(path)
+    q = [0.0, 0.6, -0.3]
+    sweep = force_sweep("x", [30.0], initial_q=q, parameters=str(path))
+    r = -FiveLinkModel(params).jacobian(q)[0, 0]
+    assert sweep.measured_N[0] == pytest.approx(params.K[0] * 20.0 * 5.0 / r, rel=0.02)

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-AXES = {"x": 0, "y": 1, "z": 2}
 HALF_POWER = 1.0 / np.sqrt(2.0)
 
 

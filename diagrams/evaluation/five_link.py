@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from hapticsim.diagrams.evaluation import bandwidth, max_force, resolution, workspace
+from hapticsim.diagrams.evaluation.clamped_handle import AXES, clamped_scenario
 from hapticsim.diagrams.evaluation.parasitic_force import run_parasitic_force
 from hapticsim.diagrams.five_link.model import FiveLinkModel
-from hapticsim.diagrams.five_link.parameters import FiveLinkParameters, load_five_link_parameters
-from hapticsim.diagrams.scenarios import apply_overrides, load_scenario
+from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.simulation import simulate
 
 # A well-conditioned pose near the middle of the workspace (1/cond(J) = 0.56), where the paper's
@@ -53,24 +53,28 @@ class EvaluationSettings:
         return kwargs
 
 
-def _bandwidth_runner(axis: int, amplitude: float, pose):
-    name, scenario = load_scenario("five-link-force-display")
-    force = [0.0, 0.0, 0.0]
+def _bandwidth_runner(axis: int, amplitude: float, pose, parameters: str):
+    force = np.zeros(3)
     force[axis] = amplitude
 
     def run(frequency_hz: float):
-        sc = apply_overrides(scenario, [f"desired_force={force}", f"initial_q={list(pose)}",
-                                        "desired_force_start=0.0", f"desired_force_frequency_hz={frequency_hz}"])
+        name, sc = clamped_scenario(pose, force, parameters=parameters,
+                                    extra=[f"desired_force_frequency_hz={frequency_hz}"])
         log = simulate(name, sc, duration=bandwidth.run_duration(frequency_hz))
         return log.time, log.signals["desired_force"][:, axis], log.signals["sensor_force"][:, axis]
 
     return run
 
 
-def evaluate_five_link(params: FiveLinkParameters | None = None, settings: EvaluationSettings | None = None,
+def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationSettings | None = None,
                        *, out_dir="out/evaluate", progress=None) -> dict:
-    """Workspace, maximum continuous force, bandwidth and resolution, with a figure of each in out_dir."""
-    params = params or load_five_link_parameters()
+    """Workspace, maximum continuous force, bandwidth and resolution, with a figure of each in out_dir.
+
+    parameters_file: the device's parameter file (None for the built-in defaults); the static analyses
+    and every simulated measurement use the same device.
+    """
+    params = load_five_link_parameters(parameters_file)
+    parameters = str(parameters_file or "")
     settings = settings or EvaluationSettings()
     progress = progress or (lambda message: None)
     out = Path(out_dir)
@@ -91,22 +95,22 @@ def evaluate_five_link(params: FiveLinkParameters | None = None, settings: Evalu
         limit = max_force.max_force_along(model, params, pose, max_force.DIRECTIONS["+" + axis])
         levels = np.linspace(0.0, 2.0 * limit, settings.sweep_levels + 1)[1:]
         progress(f"  force sweep along {axis} up to {levels[-1]:.1f} N")
-        sweeps.append(max_force.force_sweep(axis, levels, initial_q=pose))
+        sweeps.append(max_force.force_sweep(axis, levels, initial_q=pose, parameters=parameters))
     max_force.plot_force_sweep(sweeps, out / "max_force.png")
     figures["Commanded against measured force (Fig. 6)"] = str(out / "max_force.png")
 
     responses = []
-    for axis, index in bandwidth.AXES.items():
+    for axis, index in AXES.items():
         progress(f"bandwidth along {axis} ...")
         responses.append(bandwidth.stepped_sine(
-            _bandwidth_runner(index, settings.bandwidth_amplitude_N, MEASUREMENT_POSE),
+            _bandwidth_runner(index, settings.bandwidth_amplitude_N, MEASUREMENT_POSE, parameters),
             settings.bandwidth_frequencies_hz, axis))
     bandwidth.plot_frequency_responses(responses, out / "bandwidth.png")
     figures["Force response (Fig. 7)"] = str(out / "bandwidth.png")
 
     progress("force resolution ...")
     measured = resolution.measured_resolution("y", initial_q=list(MEASUREMENT_POSE),
-                                              levels=settings.resolution_levels)
+                                              levels=settings.resolution_levels, parameters=parameters)
     predicted = resolution.predicted_resolution(model, params, MEASUREMENT_POSE, "y", resolution.dac_step_for())
     resolution.plot_staircase(measured.staircase, out / "resolution.png", predicted_N=predicted)
     figures["Small force steps (Fig. 8)"] = str(out / "resolution.png")

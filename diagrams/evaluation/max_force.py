@@ -47,6 +47,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.evaluation.clamped_handle import CLAMPED_SCENARIO, clamped_scenario, parse_axis
 from hapticsim.diagrams.evaluation.workspace import sample_reachable_configurations
 from hapticsim.diagrams.five_link.parameters import FiveLinkParameters
 
@@ -58,7 +59,6 @@ DIRECTIONS = {
     "+z": np.array([0.0, 0.0, 1.0]),
     "-z": np.array([0.0, 0.0, -1.0]),
 }
-AXES = {"x": 0, "y": 1, "z": 2}
 
 
 def _theta(theta) -> np.ndarray:
@@ -259,26 +259,9 @@ class ForceSweep:
     max_current_A: float  # A, the current stage's saturation
 
 
-def _axis(axis) -> tuple[str, int]:
-    if isinstance(axis, str) and axis in AXES:
-        return axis, AXES[axis]
-    if isinstance(axis, (int, np.integer)) and not isinstance(axis, bool) and 0 <= axis <= 2:
-        return "xyz"[axis], int(axis)
-    raise UserInputError(f"axis must be 'x', 'y', 'z' or 0, 1, 2, got {axis!r}")
-
-
-def _force_display(scenario: str, initial_q: np.ndarray, force: np.ndarray):
-    """(name, scenario): the force-display scenario clamped at initial_q (rad), `force` (N) from t = 0."""
-    from hapticsim.diagrams.scenarios import apply_overrides, load_scenario
-
-    name, sc = load_scenario(scenario)
-    return name, apply_overrides(sc, [f"desired_force={force.tolist()}", "desired_force_start=0.0",
-                                      f"initial_q={initial_q.tolist()}"])
-
-
 def force_sweep(
     axis, commanded_N: Sequence[float], *, initial_q, duration: float = 0.6, window_s: float = 0.2,
-    scenario: str = "five-link-force-display",
+    scenario: str = CLAMPED_SCENARIO, parameters: str = "",
 ) -> ForceSweep:
     """Runs the clamped-handle scenario once per commanded level along `axis` (sign as given).
 
@@ -290,7 +273,7 @@ def force_sweep(
     from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
     from hapticsim.diagrams.simulation import simulate
 
-    name_axis, index = _axis(axis)
+    name_axis, index = parse_axis(axis)
     levels = np.asarray(commanded_N, dtype=float)
     if levels.ndim != 1 or levels.size == 0 or not np.all(np.isfinite(levels)):
         raise UserInputError(f"commanded_N must be a nonempty sequence of finite forces in N, got {commanded_N!r}")
@@ -303,7 +286,7 @@ def force_sweep(
     for level in levels:
         force = np.zeros(3)
         force[index] = level
-        name, sc = _force_display(scenario, q, force)
+        name, sc = clamped_scenario(q, force, scenario=scenario, parameters=parameters)
         log = simulate(name, sc, duration=duration)
         window = log.time > log.time[-1] - window_s
         vectors.append(log.signals["sensor_force"][window].mean(axis=0))

@@ -48,18 +48,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.evaluation.clamped_handle import CLAMPED_SCENARIO, clamped_scenario, parse_axis
 from hapticsim.diagrams.five_link.parameters import FiveLinkParameters
 
-AXES = {"x": 0, "y": 1, "z": 2}
 DEFAULT_NOISE_FLOOR_N = 1e-5  # N, see the module docstring
-
-
-def _axis(axis) -> tuple[str, int]:
-    if isinstance(axis, str) and axis in AXES:
-        return axis, AXES[axis]
-    if isinstance(axis, (int, np.integer)) and not isinstance(axis, bool) and 0 <= axis <= 2:
-        return "xyz"[axis], int(axis)
-    raise UserInputError(f"axis must be 'x', 'y', 'z' or 0, 1, 2, got {axis!r}")
 
 
 def _theta(theta, name="theta") -> np.ndarray:
@@ -103,7 +95,7 @@ def command_steps(model, params: FiveLinkParameters, theta, axis, dac_step: floa
 
     inf for a channel the axis does not drive ((J^T e)_i = 0, e.g. motor 1 along y at theta1 = 0).
     """
-    _, index = _axis(axis)
+    _, index = parse_axis(axis)
     a = np.asarray(model.jacobian(_theta(theta))).T[:, index]  # J^T e
     c = _torque_steps(params, dac_step)
     driven = np.abs(a) > 1e-12 * np.abs(a).max()
@@ -131,7 +123,7 @@ def static_staircase_resolution(
     without the simulation. At most predicted_resolution() (to one command step). Saturation is not
     modelled: keep the commands below the force limit.
     """
-    _, index = _axis(axis)
+    _, index = parse_axis(axis)
     f = np.asarray(commands_N, dtype=float)
     if f.ndim != 1 or f.size < 2 or not np.all(np.isfinite(f)) or np.any(np.diff(f) <= 0):
         raise UserInputError("commands_N must be at least two finite, increasing forces in N")
@@ -167,7 +159,7 @@ class Staircase:
 
 def staircase(
     axis, step_N: float, levels: int, *, initial_q, base_force_N: float, dwell_s: float = 0.1,
-    settle_s: float = 0.3, average_s: float = 0.01, scenario: str = "five-link-force-display",
+    settle_s: float = 0.3, average_s: float = 0.01, scenario: str = CLAMPED_SCENARIO, parameters: str = "",
 ) -> Staircase:
     """One run of the clamped handle with a staircase command: base_force_N + k step_N, k = 0..levels-1.
 
@@ -182,10 +174,9 @@ def staircase(
     from pydrake.systems.analysis import InitializeParams, Simulator
     from pydrake.systems.primitives import ConstantVectorSource
 
-    from hapticsim.diagrams.scenarios import apply_overrides, load_scenario
     from hapticsim.diagrams.simulation import build_scenario, initial_context
 
-    name_axis, index = _axis(axis)
+    name_axis, index = parse_axis(axis)
     if isinstance(step_N, bool) or not isinstance(step_N, (int, float, np.floating)) or not np.isfinite(step_N):
         raise UserInputError(f"step_N must be a finite number of N, got {step_N!r}")
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 2:
@@ -206,9 +197,7 @@ def staircase(
     unit = np.eye(3)[index]
     commanded = base_force_N + step_N * np.arange(levels)
 
-    name, sc = load_scenario(scenario)
-    sc = apply_overrides(sc, [f"desired_force={(commanded[0] * unit).tolist()}", "desired_force_start=0.0",
-                              f"initial_q={q.tolist()}"])
+    name, sc = clamped_scenario(q, commanded[0] * unit, scenario=scenario, parameters=parameters)
     built = build_scenario(name, sc)
     if "sensor_force" not in built.loggers:
         raise UserInputError(f"scenario {name} has no force clamp, so no sensor to read a staircase")
@@ -271,7 +260,8 @@ class MeasuredResolution:
 
 def measured_resolution(
     axis, *, initial_q, base_force_N: float = 1.0, step_N: float = 3e-4, levels: int = 130,
-    dwell_s: float = 0.07, noise_floor_N: float = DEFAULT_NOISE_FLOOR_N, scenario: str = "five-link-force-display",
+    dwell_s: float = 0.07, noise_floor_N: float = DEFAULT_NOISE_FLOOR_N, scenario: str = CLAMPED_SCENARIO,
+    parameters: str = "",
 ) -> MeasuredResolution:
     """The smallest command step (N) whose staircases give distinguishable measured steps.
 
@@ -285,7 +275,7 @@ def measured_resolution(
     floor = _positive("noise_floor_N", noise_floor_N, "N")
     _positive("step_N", step_N, "N")
     stair = staircase(axis, step_N, levels, initial_q=initial_q, base_force_N=base_force_N, dwell_s=dwell_s,
-                      scenario=scenario)
+                      scenario=scenario, parameters=parameters)
     steps = np.diff(stair.measured_N)
     changes = np.flatnonzero(np.abs(steps) > floor) + 1
     if changes.size < 2:
