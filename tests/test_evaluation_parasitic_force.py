@@ -173,7 +173,7 @@ def test_run_parasitic_force_reduced_and_its_figures(tmp_path):
     lines, logs = [], {}
     result = pf.run_parasitic_force(cases=("none",), cutoffs_hz=(10.0,), duration=0.4, progress=lines.append,
                                     logs=logs)
-    assert set(result["cases"]) == {"none"} and set(result["cases"]["none"]) == {"peak_N", "tail_N", "ringing_N"}
+    assert set(result["cases"]) == {"none"} and set(result["cases"]["none"]) == {"peak_N", "tail_N", "ringing_N", "rest_force_N"}
     assert all(isinstance(value, float) for value in result["cases"]["none"].values())
     assert result["cutoff_sweep"]["cutoff_Hz"] == [10.0] and len(result["cutoff_sweep"]["ringing_N"]) == 1
     assert result["settings"]["stage"]["cruise_speed_m_s"] == 0.5 and result["settings"]["duration_s"] == 0.4
@@ -235,9 +235,16 @@ def test_stage_metrics_use_the_stage_windows_and_are_none_when_the_run_is_short(
     assert windows["tail_start_s"] == pytest.approx(0.22 + pf.TAIL_SETTLE_S)
     t = np.arange(0, 0.8, 1e-3)
     force = np.zeros((t.size, 3))
-    force[:, 0] = np.where(t < 0.27, -1.5, -0.8)
+    force[:, 0] = np.where(t < 0.1, 0.0, np.where(t < 0.27, -1.5, -0.8))
     force[:, 1] = 9.0  # other components do not count
     metrics = pf.stage_metrics(t, force, stage)
-    assert metrics == {"peak_N": 1.5, "tail_N": pytest.approx(0.8), "ringing_N": pytest.approx(0.0, abs=1e-12)}
+    assert metrics == {"peak_N": 1.5, "tail_N": pytest.approx(0.8), "ringing_N": pytest.approx(0.0, abs=1e-12),
+                       "rest_force_N": 0.0}
     short = pf.stage_metrics(t[t < 0.3], force[t < 0.3], stage)
     assert short["peak_N"] == 1.5 and short["tail_N"] is None and short["ringing_N"] is None
+    # A static load on the sensor before the stage moves is tared off the peak (not off the tail).
+    loaded = force.copy()
+    loaded[:, 0] += 0.6
+    tared = pf.stage_metrics(t, loaded, stage)
+    assert tared["rest_force_N"] == pytest.approx(0.6) and tared["peak_N"] == pytest.approx(1.5)
+    assert tared["tail_N"] == pytest.approx(0.2)

@@ -10,7 +10,12 @@ F_x to three numbers, by the metric functions below (pure functions of arrays).
 
 Windows, from the stage's profile: t0 = start of the acceleration, t1 = its end (the cruise begins).
 
-- peak_N: max |F_x| over [t0, t1 + PEAK_GRACE_S]. The grace covers what the end of the acceleration
+- peak_N: max |F_x - F_rest| over [t0, t1 + PEAK_GRACE_S], F_rest the mean F_x over the REST_WINDOW_S
+  before t0: the sensor is tared with the handle resting on it, as an experimenter zeroes a force
+  sensor before a run, so that a static load (the uncompensated device's weight, whose x part depends
+  on the pose) does not count as a force of the motion. Only the peak is tared: along the tail the
+  pose, and with it that static load, changes, and the tail's window is symmetric about x = 0 instead.
+  The grace covers what the end of the acceleration
   sets off: the sensor coupling's transient (it decays with a time constant of about 10 ms) and a
   compensator's lagging acceleration estimate (about 12 ms behind at the default 30 Hz cutoff), which
   keeps pushing after the stage has stopped accelerating.
@@ -26,13 +31,14 @@ What the model gives (default settings; the paper's numbers in PAPER): the uncom
 Coulomb friction mapped to the handle (the scenario's friction is set for the paper's 0.8 N) and
 friction compensation with an exact estimate removes nearly all of it (what is left is rectified
 noise, not the paper's 0.4 N). The inertial part of the peak is the handle's mass along x times the
-acceleration, 1.56 N (the paper's 1.5 N); the peaks also carry the onset of friction and, uncompensated,
-the x part of the handle's gravity load. Inertia compensation removes the inertial force once its
-filtered acceleration estimate has caught up, but the onset, where quantized encoders and the filters
-delay the estimate, still peaks. The ringing in the model is encoder quantization noise twice
+acceleration, 1.56 N (the paper's 1.5 N); the peaks also carry the onset of friction (the tared
+uncompensated peak is 3.0 N). Inertia compensation removes the inertial force once its filtered
+acceleration estimate has caught up, but the onset, where quantized encoders and the filters delay the
+estimate, still peaks (2.7 N). The ringing in the model is encoder quantization noise twice
 differentiated and multiplied by M: it grows with the derivative cutoff (and above about 60 Hz the
 inertia compensation destabilizes the handle on the sensor's stiffness), where the paper saw ringing
-grow with delay; friction compensation adds none.
+grow with delay; friction compensation adds none. With encoders ten times finer (40000 counts per
+motor turn) the ringing falls to 0.02 N and the peaks to 2.2 N (dynamics) and 1.4 N (with Coulomb).
 """
 
 from collections.abc import Callable, Sequence
@@ -42,6 +48,7 @@ import numpy as np
 from hapticsim.diagrams.test_beds import LinearStage
 
 PEAK_GRACE_S = 0.05  # s, the peak window runs this long past the end of the acceleration
+REST_WINDOW_S = 0.05  # s, the sensor is tared over this long before the stage starts
 TAIL_SETTLE_S = 0.1  # s, the tail starts this long after the end of the acceleration
 RINGING_WINDOW_S = 0.05  # s, width of the centred moving mean the ringing is measured about
 
@@ -125,9 +132,11 @@ def stage_metrics(time, sensor_force, stage: LinearStage) -> dict:
     windows = stage_windows(stage)
     t0, t1 = windows["acceleration_s"]
     tail_start = windows["tail_start_s"]
-    out = {"peak_N": None, "tail_N": None, "ringing_N": None}
+    out = {"peak_N": None, "tail_N": None, "ringing_N": None, "rest_force_N": None}
     if time[-1] >= t0:
-        out["peak_N"] = peak_N(time, force_x, t0, t1)
+        rest = (time >= t0 - REST_WINDOW_S - 1e-12) & (time < t0 - 1e-9)  # strictly before the stage moves
+        out["rest_force_N"] = float(force_x[rest].mean()) if rest.any() else 0.0
+        out["peak_N"] = peak_N(time, force_x - out["rest_force_N"], t0, t1)
     if time[-1] >= tail_start:
         out["tail_N"] = tail_N(time, force_x, tail_start)
         try:
