@@ -1,0 +1,1 @@
+"""The Delta-like two-chain, four-motor device of the gravity-compensation paper: parameters, kinematics, statics, grid."""
