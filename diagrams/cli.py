@@ -12,7 +12,7 @@ import numpy as np
 
 from hapticsim.diagrams.errors import UserInputError
 
-DEVICES = ("five-link",)
+DEVICES = ("five-link", "delta")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -34,10 +34,13 @@ def _floats(text: str, count: int, name: str) -> np.ndarray:
 
 
 def _device_parameters(device: str, path):
+    from hapticsim.diagrams.delta.parameters import load_delta_parameters
     from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
 
     if device == "five-link":
         return load_five_link_parameters(path)
+    if device == "delta":
+        return load_delta_parameters(path)
     raise UserInputError(f"unknown device {device!r}; choose from {', '.join(DEVICES)}")
 
 
@@ -52,9 +55,22 @@ def _emit(result: dict, json_path) -> int:
 
 
 def cmd_inspect(args) -> int:
+    params = _device_parameters(args.device, args.params)
+    if args.device == "delta":
+        from hapticsim.diagrams.delta.inspection import format_delta_inspection, inspect_delta
+
+        if args.q is not None:
+            raise UserInputError("the delta device is inspected at a platform position: use --p X,Y,Z")
+        if args.passive == "on":
+            raise UserInputError("passive (counterweight) compensation of the delta device is not modelled yet")
+        p = _floats(args.p, 3, "--p") if args.p is not None else None
+        report = inspect_delta(params, p, allow_unreachable=args.json)
+        print(json.dumps(report, indent=2) if args.json else format_delta_inspection(report))
+        return 0
     from hapticsim.diagrams.five_link.inspection import format_inspection, inspect_five_link
 
-    params = _device_parameters(args.device, args.params)
+    if args.p is not None:
+        raise UserInputError("the five-link device is inspected at joint angles: use --q T1,T2,T3")
     q = _floats(args.q, 3, "--q") if args.q is not None else None
     report = inspect_five_link(params, q)
     print(json.dumps(report, indent=2) if args.json else format_inspection(report))
@@ -62,10 +78,10 @@ def cmd_inspect(args) -> int:
 
 
 def cmd_params(args) -> int:
-    from hapticsim.diagrams.five_link.parameters import default_parameters_text
+    from hapticsim.diagrams.delta import parameters as delta
+    from hapticsim.diagrams.five_link import parameters as five_link
 
-    _device_parameters(args.device, None)
-    sys.stdout.write(default_parameters_text())
+    sys.stdout.write((delta if args.device == "delta" else five_link).default_parameters_text())
     return 0
 
 
@@ -144,7 +160,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     inspect = commands.add_parser("inspect", help="kinematics and dynamics of a device at a configuration")
     inspect.add_argument("device", choices=DEVICES)
-    inspect.add_argument("--q", help="joint angles theta1,theta2,theta3 in rad (default: mid-range)")
+    inspect.add_argument("--q", help="five-link: joint angles theta1,theta2,theta3 in rad (default: mid-range)")
+    inspect.add_argument("--p", help="delta: platform position X,Y,Z in m (default: home)")
+    inspect.add_argument("--passive", choices=("on", "off"), default="off",
+                         help="delta: with the counterweight mechanism (not modelled yet: off)")
     inspect.add_argument("--params", help="YAML parameter file overriding the defaults")
     inspect.add_argument("--json", action="store_true", help="print one JSON object")
     inspect.set_defaults(run=cmd_inspect)
@@ -154,7 +173,7 @@ def build_parser() -> argparse.ArgumentParser:
     params.set_defaults(run=cmd_params)
 
     view = commands.add_parser("view", help="show the mechanism in Meshcat, with angle sliders")
-    view.add_argument("device", choices=DEVICES)
+    view.add_argument("device", choices=("five-link",))
     view.add_argument("--params", help="YAML parameter file overriding the defaults")
     view.add_argument("--duration", type=float, help="close after this many seconds (default: Ctrl-C)")
     view.set_defaults(run=cmd_view)
@@ -171,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.set_defaults(run=cmd_simulate)
 
     evaluate = commands.add_parser("evaluate", help="workspace, maximum force, bandwidth and resolution of a device")
-    evaluate.add_argument("device", choices=DEVICES)
+    evaluate.add_argument("device", choices=("five-link",))
     evaluate.add_argument("--params", help="YAML parameter file overriding the defaults")
     evaluate.add_argument("--json", help="also write the results here")
     evaluate.add_argument("--out", help="directory for the figures (default: out/evaluate)")

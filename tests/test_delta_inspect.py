@@ -1,0 +1,40 @@
+"""`hapticsim inspect delta` as a user runs it."""
+
+import json
+import subprocess
+
+import numpy as np
+
+KEYS = {"p_m", "joint_angles_rad", "end_force_N", "motor_torque_Nm", "active_jacobian", "potential_energy_J",
+        "reachable", "parameters"}
+
+
+def run(*args):
+    return subprocess.run(["hapticsim", "inspect", "delta", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_inspect_delta_json_at_home_is_a_consistent_static_balance():
+    result = run("--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert set(report) == KEYS and report["reachable"] is True
+    J_a = np.array(report["active_jacobian"])
+    assert J_a.shape == (4, 3)
+    # Eq. (11): the motor torques balance the end force through the active Jacobian.
+    np.testing.assert_allclose(J_a.T @ np.array(report["motor_torque_Nm"]), report["end_force_N"], atol=1e-9)
+    assert report["end_force_N"][2] > 0  # holding the platform up against gravity
+    assert set(report["joint_angles_rad"]) == {"chain1", "chain2"}
+
+
+def test_a_point_out_of_reach_is_an_error_unless_json():
+    result = run("--p", "0,0,0.5")
+    assert result.returncode == 2 and "out of" in result.stderr and "Traceback" not in result.stderr
+    result = run("--p", "0,0,0.5", "--json")
+    assert result.returncode == 0
+    report = json.loads(result.stdout)
+    assert report["reachable"] is False and report["end_force_N"] is None and report["p_m"] == [0.0, 0.0, 0.5]
+
+
+def test_passive_compensation_is_refused_until_it_is_modelled():
+    result = run("--passive", "on")
+    assert result.returncode == 2 and "not modelled" in result.stderr
