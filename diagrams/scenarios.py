@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.controller_config import ControllerConfig
 from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.parameter_files import first_line
 from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, TestBed
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
@@ -107,7 +108,7 @@ def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except Exception as error:  # the loader raises several types; all mean a malformed file
-        raise UserInputError(f"{path}: {str(error).strip().splitlines()[0]}") from None
+        raise UserInputError(f"{path}: {first_line(error)}") from None
     return path.stem, scenario.validate(str(path))
 
 

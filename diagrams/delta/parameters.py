@@ -56,9 +56,8 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_load_typed
-
 from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.parameter_files import load_parameters
 
 _NAN = math.nan
 
@@ -170,21 +169,4 @@ def default_parameters_text() -> str:
 
 def load_delta_parameters(path: str | Path | None = None) -> DeltaParameters:
     """Default parameters, overridden by the YAML file at `path` if given; validated."""
-    defaults = yaml_load_typed(schema=DeltaParameters, data=default_parameters_text(), allow_schema_with_no_yaml=False)
-    if path is None:
-        return defaults.validate("default parameters")
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise UserInputError(f"cannot read parameter file {path}: {error.strerror}") from None
-    try:
-        params = yaml_load_typed(schema=DeltaParameters, data=text, defaults=defaults)
-    except Exception as error:  # The yaml loader raises several types; all mean a malformed file.
-        raise UserInputError(f"{path}: {_first_line(error)}") from None
-    return params.validate(str(path))
-
-
-def _first_line(error: Exception) -> str:
-    text = str(error).strip()
-    return text.splitlines()[0] if text else type(error).__name__
+    return load_parameters(DeltaParameters, default_parameters_text(), path)

@@ -18,9 +18,9 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.parameter_files import load_parameters
 
 _NAN = math.nan
 
@@ -198,23 +198,4 @@ def default_parameters_text() -> str:
 
 def load_five_link_parameters(path: str | Path | None = None) -> FiveLinkParameters:
     """Default parameters, overridden by the YAML file at `path` if given; validated."""
-    defaults = yaml_load_typed(
-        schema=FiveLinkParameters, data=default_parameters_text(), allow_schema_with_no_yaml=False
-    )
-    if path is None:
-        return defaults.validate("default parameters")
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise UserInputError(f"cannot read parameter file {path}: {error.strerror}") from None
-    try:
-        params = yaml_load_typed(schema=FiveLinkParameters, data=text, defaults=defaults)
-    except Exception as error:  # The yaml loader raises several types; all mean a malformed file.
-        raise UserInputError(f"{path}: {_first_line(error)}") from None
-    return params.validate(str(path))
-
-
-def _first_line(error: Exception) -> str:
-    text = str(error).strip()
-    return text.splitlines()[0] if text else type(error).__name__
+    return load_parameters(FiveLinkParameters, default_parameters_text(), path)
