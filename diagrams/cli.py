@@ -86,10 +86,15 @@ def cmd_params(args) -> int:
 
 
 def cmd_view(args) -> int:
-    from hapticsim.diagrams.five_link.viewer import view_five_link
-
     params = _device_parameters(args.device, args.params)
-    view_five_link(params, duration=args.duration)
+    if args.device == "delta":
+        from hapticsim.diagrams.delta.viewer import view_delta
+
+        view_delta(params, duration=args.duration)
+    else:
+        from hapticsim.diagrams.five_link.viewer import view_five_link
+
+        view_five_link(params, duration=args.duration)
     return 0
 
 
@@ -173,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     params.set_defaults(run=cmd_params)
 
     view = commands.add_parser("view", help="show the mechanism in Meshcat, with angle sliders")
-    view.add_argument("device", choices=("five-link",))
+    view.add_argument("device", choices=DEVICES)
     view.add_argument("--params", help="YAML parameter file overriding the defaults")
     view.add_argument("--duration", type=float, help="close after this many seconds (default: Ctrl-C)")
     view.set_defaults(run=cmd_view)
