@@ -122,6 +122,38 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_optimize_passive(args) -> int:
+    from pathlib import Path
+
+    from hapticsim.diagrams.evaluation import passive_optimization as passive
+    from hapticsim.diagrams.report import Progress
+
+    progress = Progress()
+    params = _device_parameters(args.device, args.params)
+    out = Path(args.out or f"out/optimize-passive-{args.device}")
+    if args.device == "delta":
+        from hapticsim.diagrams.delta.grid import workspace_grid
+        from hapticsim.diagrams.delta.passive import PassiveDesign
+
+        progress("workspace grid (20 mm) ...")
+        grid = workspace_grid(params, 0.02)
+        progress(f"NSGA-II over f_n on {grid.count} vertices ...")
+        result = passive.optimize(params, grid, vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N,
+                                  random_seed=args.seed)
+        passive.plot_delta_comparison(params, grid, PassiveDesign(result["chosen"]["f_n_N"]),
+                                      out / "passive_comparison.png")
+        result["figures"] = {"Pareto front (Fig. 5)": str(out / "pareto.png"),
+                             "z force and maximum motor torque, none against passive (Fig. 6)":
+                                 str(out / "passive_comparison.png")}
+    else:
+        progress("NSGA-II over the counterbalances M_BC, M_BD ...")
+        result = passive.optimize_five_link_counterbalances(params, random_seed=args.seed)
+        result["figures"] = {"Pareto front": str(out / "pareto.png")}
+    passive.plot_pareto(result, out / "pareto.png")
+    progress(f"reduction of the global maximum torque: {result['reduction_percent']:.2f} %")
+    return _emit(result, args.json)
+
+
 def cmd_bench(args) -> int:
     from hapticsim.diagrams.bench import run_bench
 
@@ -213,6 +245,17 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--out", default="out/report", help="report directory (default: out/report)")
     report.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
     report.set_defaults(run=cmd_report)
+
+    optimize = commands.add_parser("optimize-passive",
+                                   help="multi-objective GA for passive gravity compensation (counterweights)")
+    optimize.add_argument("device", choices=DEVICES)
+    optimize.add_argument("--params", help="YAML parameter file overriding the defaults")
+    optimize.add_argument("--json", help="also write the results here")
+    optimize.add_argument("--out", help="directory for the figures (default: out/optimize-passive-DEVICE)")
+    optimize.add_argument("--seed", type=int, default=0, help="the GA's random seed")
+    optimize.add_argument("--vary-lever", action="store_true",
+                          help="delta: also vary the leverage ratio and the counterweight mass")
+    optimize.set_defaults(run=cmd_optimize_passive)
 
     bench = commands.add_parser("bench", help="benchmark the control loop and the closed-loop simulation")
     bench.add_argument("--json", help="also write the results here")
