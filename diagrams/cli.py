@@ -183,10 +183,11 @@ def cmd_experiment(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from hapticsim.diagrams.evaluation.five_link import EvaluationSettings, five_link_report
+    from hapticsim.diagrams.evaluation.five_link import EvaluationSettings
+    from hapticsim.diagrams.report import build_report
 
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
-    page = five_link_report(args.out, settings)
+    page = build_report(args.out, settings)
     print(f"report: {page}")
     return 0
 
@@ -241,7 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
     experiment.set_defaults(run=cmd_experiment)
 
-    report = commands.add_parser("report", help="evaluate the five-link device and write DIR/index.html")
+    report = commands.add_parser("report", help="evaluate the built-in devices and write DIR/index.html")
     report.add_argument("--out", default="out/report", help="report directory (default: out/report)")
     report.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
     report.set_defaults(run=cmd_report)

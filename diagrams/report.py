@@ -1,8 +1,9 @@
-"""`hapticsim report`: the five-link device evaluated as its paper does, in one HTML page.
+"""`hapticsim report`: the built-in devices evaluated as their papers do, in one HTML page.
 
-Runs the evaluation (workspace, maximum force, bandwidth, resolution) and the parasitic-force
-experiment, and writes DIR/index.html with every figure and a table of hapticsim's figures beside the
-paper's, plus DIR/report.json with all the numbers.
+Runs the five-link evaluation (workspace, maximum force, bandwidth, resolution), the parasitic-force
+experiment and the delta device's passive-compensation optimization, and writes DIR/index.html with
+every figure and tables of hapticsim's figures beside the papers', plus DIR/report.json with all the
+numbers.
 """
 
 import html
@@ -12,6 +13,7 @@ from pathlib import Path
 from hapticsim.diagrams.files import write_atomically, write_json
 
 PAPER = "Design of a new five-link haptic device considering its dynamics"
+DELTA_PAPER = "Improving the Force Display of Haptic Device Based on Gravity Compensation for Surgical Robotics"
 
 
 class Progress:
@@ -68,11 +70,24 @@ def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, s
     ]
 
 
-def render_html(evaluation: dict, parasitic: dict, figures: dict[str, str], notes: list[str]) -> str:
-    """The report page; figures maps a caption to a PNG file name beside index.html."""
-    rows = "\n".join(
-        "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>"
-        for row in comparison_rows(evaluation, parasitic)
+def delta_passive_rows(result: dict) -> list[tuple[str, str, str, str]]:
+    """(quantity, paper, hapticsim, how) for the delta device's passive compensation."""
+    chosen = result["chosen"]
+    return [
+        ("Reduction of the global maximum motor torque", "-79.98 % at f_n = 3.20 N (simulation)",
+         f"-{result['reduction_percent']:.2f} % at f_n = {chosen['f_n_N']:.2f} N",
+         "NSGA-II (pymoo) over f_n, objectives: max |M_a| over the 20 mm grid and |f_n|; chosen: least torque"),
+        ("Maximum motor torque, none / passive", "not printed",
+         f"{result['max_torque_none_Nm']:.3f} / {result['max_torque_passive_Nm']:.3f} N*m",
+         "minimum-norm torques (eq. (11)) over every reachable vertex"),
+        ("Counterweight (leverage 2)", "0.32 kg on the prototype",
+         f"{chosen['counterweight_kg']:.2f} kg", "m = leverage f_n / g, from eq. (12)"),
+    ]
+
+
+def _section(title: str, reference: str, rows, notes, figures: dict[str, str]) -> str:
+    table = "\n".join(
+        "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>" for row in rows
     )
     figs = "\n".join(
         f'<figure><img src="{html.escape(name)}" alt="{html.escape(caption)}">'
@@ -80,8 +95,21 @@ def render_html(evaluation: dict, parasitic: dict, figures: dict[str, str], note
         for caption, name in figures.items()
     )
     note_items = "\n".join(f"<li>{html.escape(n)}</li>" for n in notes)
+    return f"""<h2>{html.escape(title)}</h2>
+<p>Reference: <em>{html.escape(reference)}</em>.</p>
+<table><tr><th>Quantity</th><th>Paper</th><th>hapticsim</th><th>How</th></tr>
+{table}
+</table>
+<ul>{note_items}</ul>
+{figs}
+"""
+
+
+def render_html(sections: list[str]) -> str:
+    """The report page from rendered sections."""
+    body = "\n".join(sections)
     return f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>hapticsim report: five-link device</title>
+<html lang="en"><head><meta charset="utf-8"><title>hapticsim report</title>
 <style>
 body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
 table {{ border-collapse: collapse; width: 100%; }}
@@ -91,24 +119,59 @@ figure {{ display: inline-block; margin: 1em 0.5em; max-width: 100%; }}
 img {{ max-width: 100%; }}
 figcaption {{ font-size: 90%; color: #555; }}
 </style></head><body>
-<h1>Five-link haptic device: hapticsim beside the paper</h1>
-<p>Reference: <em>{html.escape(PAPER)}</em>. Numbers on the right are hapticsim's, from the built-in
-device parameters (<code>hapticsim params five-link</code>); all of them are in <code>report.json</code>.</p>
-<table><tr><th>Quantity</th><th>Paper</th><th>hapticsim</th><th>How</th></tr>
-{rows}
-</table>
-<h2>Notes</h2><ul>{note_items}</ul>
-<h2>Figures</h2>
-{figs}
+<h1>hapticsim beside the papers</h1>
+<p>Numbers in the hapticsim column come from the built-in device parameters (<code>hapticsim params
+five-link</code>, <code>hapticsim params delta</code>); all of them are in <code>report.json</code>.</p>
+{body}
 </body></html>
 """
 
 
-def write_report(out_dir, evaluation: dict, parasitic: dict, figures: dict[str, str], notes: list[str]) -> Path:
-    out_dir = Path(out_dir)
-    write_json(out_dir / "report.json", {"evaluation": evaluation, "parasitic_force": parasitic})
-    page = render_html(evaluation, parasitic, figures, notes)
-    return write_atomically(out_dir / "index.html", lambda tmp: tmp.write_text(page))
+def build_report(out_dir="out/report", settings=None, progress=None) -> Path:
+    """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html."""
+    from hapticsim.diagrams.delta.grid import workspace_grid
+    from hapticsim.diagrams.delta.parameters import load_delta_parameters
+    from hapticsim.diagrams.delta.passive import PassiveDesign
+    from hapticsim.diagrams.evaluation import passive_optimization as passive
+    from hapticsim.diagrams.evaluation.five_link import REPORT_NOTES, EvaluationSettings, evaluate_five_link
+    from hapticsim.diagrams.evaluation.parasitic_force import run_parasitic_force
 
+    settings = settings or EvaluationSettings()
+    progress = progress or Progress()
+    out = Path(out_dir)
 
+    evaluation = evaluate_five_link(settings=settings, out_dir=out, progress=progress)
+    progress("parasitic-force experiment ...")
+    parasitic = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out, progress=progress)
+    five_link_figures = {**evaluation["figures"], **parasitic.get("figures", {})}
 
+    progress("delta device: passive compensation (NSGA-II) ...")
+    delta = load_delta_parameters()
+    grid = workspace_grid(delta, 0.02)
+    optimization = passive.optimize(delta, grid)
+    passive.plot_pareto(optimization, out / "delta_pareto.png")
+    passive.plot_delta_comparison(delta, grid, PassiveDesign(optimization["chosen"]["f_n_N"]),
+                                  out / "delta_passive.png")
+    delta_figures = {"Delta: Pareto front of the passive compensation (Fig. 5)": str(out / "delta_pareto.png"),
+                     "Delta: z force and maximum motor torque, none against passive (Fig. 6)":
+                         str(out / "delta_passive.png")}
+
+    def names(figures):
+        return {caption: Path(path).name for caption, path in figures.items()}
+
+    sections = [
+        _section("Five-link device", PAPER, comparison_rows(evaluation, parasitic), REPORT_NOTES,
+                 names(five_link_figures)),
+        _section("Delta-like device: passive gravity compensation", DELTA_PAPER, delta_passive_rows(optimization),
+                 [f"Workspace: {grid.count} vertices on a 20 mm grid (paper: 3023). The paper prints no "
+                  "dimensions or masses; every delta parameter is chosen (diagrams/delta/default_parameters.yaml).",
+                  "The mechanism's own mass is not in this statics: the paper has the pantographs balanced by "
+                  "their own weight."],
+                 names(delta_figures)),
+    ]
+    write_json(out / "report.json", {"evaluation": evaluation, "parasitic_force": parasitic,
+                                     "delta_passive": optimization})
+    page = render_html(sections)
+    path = write_atomically(out / "index.html", lambda tmp: tmp.write_text(page))
+    progress(f"wrote {path}")
+    return path

@@ -23,10 +23,11 @@ def report_dir(tmp_path_factory):
 
 def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
     page = (report_dir / "index.html").read_text()
-    for paper_figure in ("60 x 30 x 80 cm", "14 N", "5-6 N", "70 Hz", "0.007 N", "1.5 N -&gt; 1.0 N", "0.8 N -&gt; 0.4 N"):
+    for paper_figure in ("60 x 30 x 80 cm", "14 N", "5-6 N", "70 Hz", "0.007 N", "1.5 N -&gt; 1.0 N", "0.8 N -&gt; 0.4 N",
+                         "-79.98 % at f_n = 3.20 N"):
         assert paper_figure in page
     images = re.findall(r'<img src="([^"]+)"', page)
-    assert len(images) >= 6
+    assert len(images) >= 8
     for name in images:
         assert (report_dir / name).read_bytes()[:4] == b"\x89PNG"
 
@@ -34,6 +35,8 @@ def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
 def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
     data = json.loads((report_dir / "report.json").read_text())
     evaluation, parasitic = data["evaluation"], data["parasitic_force"]
+    delta = data["delta_passive"]
+    assert 0 < delta["reduction_percent"] < 100 and delta["max_torque_passive_Nm"] < delta["max_torque_none_Nm"]
     assert {"workspace_m", "workspace_volume_m3", "max_continuous_force_N", "max_manipulability_force_N",
             "bandwidth_Hz", "force_resolution_N"} <= set(evaluation)
     directions = {"+x", "-x", "+y", "-y", "+z", "-z"}

@@ -1,7 +1,7 @@
-"""The five-link device judged by its paper's four indices (Section 4.1), and the whole report.
+"""The five-link device judged by its paper's four indices (Section 4.1).
 
 `evaluate_five_link` gives the JSON of `hapticsim evaluate five-link` and its figures;
-`five_link_report` adds the parasitic-force experiment (Section 4.2) and writes the HTML report.
+REPORT_NOTES are the five-link notes of the report (diagrams/report.py).
 """
 
 from dataclasses import dataclass, field
@@ -11,7 +11,6 @@ import numpy as np
 
 from hapticsim.diagrams.evaluation import bandwidth, max_force, resolution, workspace
 from hapticsim.diagrams.evaluation.clamped_handle import AXES, clamped_scenario
-from hapticsim.diagrams.evaluation.parasitic_force import run_parasitic_force
 from hapticsim.diagrams.five_link.model import FiveLinkModel
 from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.simulation import simulate
@@ -147,20 +146,3 @@ REPORT_NOTES = [
     "chosen for a 0.8 N tail, the controller's estimate equal to it. 'none' has every compensation off, "
     "gravity included.",
 ]
-
-
-def five_link_report(out_dir="out/report", settings: EvaluationSettings | None = None, progress=None) -> Path:
-    """Runs the evaluation and the parasitic-force experiment; writes out_dir/index.html (returned)."""
-    from hapticsim.diagrams.report import Progress, write_report
-
-    settings = settings or EvaluationSettings()
-    progress = progress or Progress()
-    out = Path(out_dir)
-    evaluation = evaluate_five_link(settings=settings, out_dir=out, progress=progress)
-    progress("parasitic-force experiment ...")
-    parasitic = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out, progress=progress)
-    figures = {caption: Path(path).name for caption, path in {**evaluation["figures"],
-                                                                **parasitic.get("figures", {})}.items()}
-    page = write_report(out, evaluation, parasitic, figures, REPORT_NOTES)
-    progress(f"wrote {page}")
-    return page
