@@ -48,12 +48,12 @@ def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
     return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "ticks": ticks}
 
 
-def five_link_realtime_factor(repetitions: int = 3, duration: float = 5.0) -> dict:
-    """Simulated seconds per wall second of the closed-loop `five-link-hold` scenario (median).
+def realtime_factor(scenario_name: str, repetitions: int = 3, duration: float = 5.0) -> dict:
+    """Simulated seconds per wall second of a closed-loop scenario (median).
 
     One short run first, not counted: the first simulations of a process run markedly slower here.
     """
-    name, scenario = load_scenario("five-link-hold")
+    name, scenario = load_scenario(scenario_name)
     simulate(name, scenario, duration=1.0)
     factors = [simulate(name, scenario, duration=duration).realtime_factor for _ in range(repetitions)]
     return {"median": statistics.median(factors), "runs": factors, "scenario": name, "duration_s": duration}
@@ -63,7 +63,11 @@ def run_bench(progress=print) -> dict:
     progress("controller tick ...")
     tick = controller_tick_us()
     progress(f"  median {tick['median']:.1f} us, p99 {tick['p99']:.1f} us")
-    progress("closed-loop five-link simulation ...")
-    rtf = five_link_realtime_factor()
-    progress(f"  {rtf['median']:.1f}x real time")
-    return {"controller_tick_us": tick, "five_link_realtime_factor": rtf["median"], "details": {"five_link": rtf}}
+    progress("closed-loop five-link simulation (five-link-hold) ...")
+    five_link = realtime_factor("five-link-hold")
+    progress(f"  {five_link['median']:.1f}x real time")
+    progress("closed-loop delta simulation with gravity compensation (delta-hold) ...")
+    delta = realtime_factor("delta-hold")
+    progress(f"  {delta['median']:.1f}x real time")
+    return {"controller_tick_us": tick, "five_link_realtime_factor": five_link["median"],
+            "delta_realtime_factor": delta["median"], "details": {"five_link": five_link, "delta": delta}}

@@ -62,3 +62,14 @@ five-link-parasitic-force:
   backend: !SimulatedDevice
     friction: {coulomb: [0.33, 0.33, 0.33], viscous: [0.002, 0.002, 0.002], smoothing_velocity: 0.05}
   test_bed: !LinearStage {}
+
+delta-hold:
+  # The delta device under model-based gravity compensation (the projected statics of eq. (11), four
+  # motors) at 1 kHz, nobody at the handle: the platform must stay where it was released (home).
+  device: delta
+  duration: 5.0
+  controller:
+    gravity: true
+  backend: !SimulatedDevice
+    friction: {coulomb: [0.01, 0.01, 0.01, 0.01], viscous: [0.001, 0.001, 0.001, 0.001], stribeck: [0, 0, 0, 0]}
+  test_bed: !Free {}

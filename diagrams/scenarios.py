@@ -17,6 +17,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.controller_config import ControllerConfig
+from hapticsim.diagrams.devices import DEVICES
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.parameter_files import first_line
 from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, TestBed
@@ -24,7 +25,6 @@ from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
 
-DEVICES = ("five-link",)
 _EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
@@ -32,9 +32,10 @@ _EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 class Scenario:
     """One run of a device with its controller, station back-end and test bed."""
 
-    device: str = "five-link"  # which device ("five-link")
+    device: str = "five-link"  # which device ("five-link" or "delta")
     parameters: str = ""  # device parameter file (YAML), "" for the built-in defaults
-    initial_q: list[float] = field(default_factory=list)  # rad, actuated angles at t = 0; [] for home
+    initial_q: list[float] = field(default_factory=list)  # rad, five-link joint angles at t = 0; [] for home
+    initial_position: list[float] = field(default_factory=list)  # m, delta platform position at t = 0; [] for home
     duration: float = 5.0  # s, simulated time
     random_seed: int = 0  # seeds every random element of the run
     desired_force: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # N, base frame
@@ -52,6 +53,8 @@ class Scenario:
                 raise ValueError(f"device must be one of {', '.join(DEVICES)} (got {self.device!r})")
             if self.initial_q and len(self.initial_q) != 3:
                 raise ValueError(f"initial_q needs 3 angles (got {len(self.initial_q)})")
+            if self.initial_position and len(self.initial_position) != 3:
+                raise ValueError(f"initial_position needs 3 coordinates in m (got {len(self.initial_position)})")
             if not (self.duration > 0 and math.isfinite(self.duration)):
                 raise ValueError(f"duration must be positive (got {self.duration} s)")
             if len(self.desired_force) != 3 or not all(math.isfinite(f) for f in self.desired_force):

@@ -16,13 +16,10 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Tr
 from pydrake.trajectories import PiecewisePolynomial
 
 from hapticsim.diagrams import metrics
+from hapticsim.diagrams.controller import DESIRED_FORCE, FAULT
+from hapticsim.diagrams.devices import DeviceBinding, device_binding
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.evaluation import parasitic_force
-from hapticsim.diagrams.five_link.controller import DESIRED_FORCE, FAULT, make_five_link_controller
-from hapticsim.diagrams.five_link.model import FiveLinkModel
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.five_link.plant import actuated_angles, consistent_positions
-from hapticsim.diagrams.five_link.station_plant import five_link_mechanism
 from hapticsim.diagrams.scenarios import Scenario
 from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, LinearStage
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
@@ -41,8 +38,9 @@ class BuiltScenario:
     diagram: object
     station: Station
     controller: object
-    model: FiveLinkModel
-    initial_q: np.ndarray
+    device: DeviceBinding
+    model: object  # the device's controller-side model
+    initial_configuration: np.ndarray  # five-link: joint angles (rad); delta: platform position (m)
     loggers: dict = field(default_factory=dict)
 
 
@@ -89,37 +87,39 @@ def _desired_force_source(scenario: Scenario):
 
 
 def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario:
-    """Composes station + controller + desired-force source + loggers for a five-link scenario.
+    """Composes station + controller + desired-force source + loggers for a scenario of any device.
 
     Logged signals: encoder_angle (rad), motor_current (A), desired_force (N), fault; with the
     simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), with a force
     clamp or a linear stage sensor_force (N, the force the handle exerts on the sensor), and with a
     linear stage stage_state ([x (m), v (m/s)], the stage's travel from its start).
     """
+    device = device_binding(scenario.device)
     try:
-        params = load_five_link_parameters(scenario.parameters or None)
+        params = device.load_parameters(scenario.parameters or None)
+        model = device.make_model(params)
+        initial = device.initial_configuration(params, model, scenario)
     except UserInputError as error:
         raise UserInputError(f"scenario {name}: {error}") from None
-    model = FiveLinkModel(params)
-    initial_q = np.asarray(scenario.initial_q, dtype=float) if scenario.initial_q else params.home_configuration()
-    violations = params.limit_violations(initial_q)
-    if violations:
-        raise UserInputError(f"scenario {name}: initial_q outside the joint limits: {'; '.join(violations)}")
     period = scenario.controller.period
-    handle_start = model.handle_position(initial_q)
+    handle_start = device.handle_start(model, initial)
 
     builder = DiagramBuilder()
+    try:
+        add_mechanism = device.mechanism(params, scenario.test_bed, getattr(scenario.backend, "time_step", period),
+                                         handle_start)
+        controller = device.controller(params, scenario.controller, model)
+    except ValueError as error:
+        raise UserInputError(f"scenario {name}: {error}") from None
     station = make_station(
         scenario.backend,
-        num_motors=3,
+        num_motors=device.num_motors,
         control_period=period,
-        add_mechanism=five_link_mechanism(
-            params, scenario.test_bed, getattr(scenario.backend, "time_step", period), handle_start
-        ),
-        initial_angles=initial_q,
+        add_mechanism=add_mechanism,
+        initial_angles=device.initial_motor_angles(params, initial),
     )
     builder.AddSystem(station.diagram)
-    controller = builder.AddSystem(make_five_link_controller(params, scenario.controller, model))
+    builder.AddSystem(controller)
     source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
     builder.Connect(station.diagram.GetOutputPort(ENCODER_ANGLE), controller.GetInputPort(ENCODER_ANGLE))
     builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
@@ -149,11 +149,12 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
                 builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
             )
     diagram = builder.Build()
-    return BuiltScenario(name, scenario, diagram, station, controller, model, initial_q, loggers)
+    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, loggers)
 
 
 def initial_context(built: BuiltScenario):
-    """A context with the device at rest at initial_q, loop closed (the encoders read the plant state)."""
+    """A context with the device at rest at its initial configuration, loops closed (the encoders read
+    the plant state)."""
     diagram = built.diagram
     context = diagram.CreateDefaultContext()
     diagram.SetRandomContext(context, RandomGenerator(built.scenario.random_seed))
@@ -162,7 +163,8 @@ def initial_context(built: BuiltScenario):
         plant = mechanism.plant
         plant_context = plant.GetMyMutableContextFromRoot(context)
         elements = mechanism.device_elements
-        plant.SetPositions(plant_context, consistent_positions(plant, elements, built.initial_q))
+        plant.SetPositions(plant_context, built.device.consistent_positions(plant, elements,
+                                                                             built.initial_configuration))
         plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
         settle_amplifiers(built.station.diagram, context)
     # Run the initialization events now (a driver's first encoder read, filters' first samples), so
@@ -205,16 +207,18 @@ def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
         data = logger.FindLog(context)
         times = data.sample_times() if times is None else times
         signals[signal] = data.data().T.copy()
-    mechanism = built.station.mechanism
+    mechanism, device = built.station.mechanism, built.device
     if mechanism is not None:
-        plant = mechanism.plant
-        state = signals.pop("plant_state")
-        q = state[:, : plant.num_positions()]
-        signals["joint_angle"] = np.array([actuated_angles(plant, mechanism.device_elements, row) for row in q])
-        angles = signals["joint_angle"]
+        plant, elements = mechanism.plant, mechanism.device_elements
+        q = signals.pop("plant_state")[:, : plant.num_positions()]
+        signals["joint_angle"] = np.array([device.true_motor_angles(plant, elements, row) for row in q])
+        signals["handle_position"] = np.array([
+            device.true_handle_position(elements, built.model, row, motors)
+            for row, motors in zip(q, signals["joint_angle"])])
     else:
-        angles = signals["encoder_angle"]  # a stub has no true state: the handle as measured
-    signals["handle_position"] = np.array([built.model.handle_position(theta) for theta in angles])
+        # A stub has no true state: the handle as measured.
+        signals["handle_position"] = np.array([device.measured_handle_position(built.model, motors)
+                                               for motors in signals["encoder_angle"]])
     return SimulationLog(built.name, built.scenario, np.asarray(times), signals, wall)
 
 

@@ -38,6 +38,14 @@ m_5: 0.06                       # kg [chosen] coupler rod
 m_e: 0.30                       # kg [chosen] moving platform with handle and force sensor (Section 5)
 m_aux: 0.08                     # kg [chosen] auxiliary constraint component, moving with the platform
 
+# Motors and cable drives [chosen]: the paper names no motor. The 150 W, 60.3 mN*m/A class of the
+# five-link device with a 10:1 cable reduction gives 3 N*m at 5 A per joint, twice the 1.58 N*m the
+# uncompensated device needs somewhere in its workspace.
+K: 0.0603                       # N*m/A [chosen]
+G_alpha: 10.0                   # 1 [chosen]
+G_beta: 10.0                    # 1 [chosen]
+rotor_inertia: 1.42e-5          # kg*m^2 [chosen] as the five-link device's motors
+
 # Joint limits [lower, upper], rad (both chains) [fit] to the 3023 vertices at 20 mm of Section 4.2
 # (3046 vertices with the grid through the origin and singularity margin 0.05; the volume is 0.0244 m^3).
 alpha_limits: [-0.4, 1.0]       # upper arm elevation, -23 to 57 deg

@@ -56,6 +56,8 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.parameter_files import load_parameters
 
@@ -106,6 +108,12 @@ class DeltaParameters:
     m_e: float = _NAN  # kg, moving platform with handle and force sensor
     m_aux: float = _NAN  # kg, auxiliary component, translating with the platform (may be zero)
 
+    # Motors and cable transmissions (the paper gives none: all [chosen]), the same for both chains.
+    K: float = _NAN  # N*m/A, motor torque constant
+    G_alpha: float = _NAN  # 1, reduction of the alpha_i (upper arm) drives
+    G_beta: float = _NAN  # 1, reduction of the beta_i (crank) drives
+    rotor_inertia: float = _NAN  # kg*m^2, motor rotor, motor side (may be zero)
+
     # Joint limits [lower, upper], rad (both chains).
     alpha_limits: list[float] = field(default_factory=_pair)
     beta_limits: list[float] = field(default_factory=_pair)
@@ -115,6 +123,10 @@ class DeltaParameters:
     def chain_masses(self) -> tuple[float, float, float, float, float]:
         """(m_i1, ..., m_i5) of eq. (7), kg."""
         return (self.m_1, self.m_2, self.m_3, self.m_4, self.m_5)
+
+    def motor_constants(self):
+        """(K, G) per motor in the order alpha1, beta1, alpha2, beta2 (N*m/A, 1)."""
+        return np.full(4, self.K), np.array([self.G_alpha, self.G_beta, self.G_alpha, self.G_beta])
 
     def total_mass(self) -> float:
         """Every moving mass of the device, kg."""
@@ -144,6 +156,11 @@ class DeltaParameters:
         for name in _MASSES:
             if getattr(self, name) <= 0:
                 fail(name, f"is a mass and must be positive (got {getattr(self, name)} kg)")
+        for name in ("K", "G_alpha", "G_beta"):
+            if getattr(self, name) <= 0:
+                fail(name, f"must be positive (got {getattr(self, name)})")
+        if self.rotor_inertia < 0:
+            fail("rotor_inertia", f"must not be negative (got {self.rotor_inertia} kg*m^2)")
         if self.m_aux < 0:
             fail("m_aux", f"is a mass and must not be negative (got {self.m_aux} kg)")
         for name in _LIMITS:

@@ -37,7 +37,7 @@ Modelling choices:
 - Masses: each body's mass sits at the centre of mass of eq. (8) with a small rotational inertia, that
   of a solid sphere of radius BODY_GYRATION_RADIUS about it (the paper gives no inertias; a point mass
   would leave e.g. the gamma joint inertia-free when a centre-of-mass distance is zero). Gravity depends
-  on the masses and centres only, so statics are those of eq. (8). No rotor inertia (not given).
+  on the masses and centres only, so statics are those of eq. (8). Motor rotors (chosen, as the paper names no motor) are reflected through their reduction.
 - Joint limits: alpha, beta, gamma and elbow (= beta - alpha) carry parameters.py's limits.
 
 Loop constraints (loop_constraints=True; they need a discrete SAP plant, DESIGN.md fact 1):
@@ -175,9 +175,14 @@ def add_delta(
             plant.AddBallConstraint(loop.body_P, loop.p_P, loop.body_Q, loop.p_Q)
 
     actuators = []
-    for joint_name in ACTUATED_JOINTS:
+    _, gear_ratios = p.motor_constants()
+    for joint_name, gear_ratio in zip(ACTUATED_JOINTS, gear_ratios):
         # Saturation belongs to the motor current stage: an effort limit here would clamp silently.
-        actuators.append(plant.AddJointActuator(f"motor_{joint_name}", joints[joint_name], np.inf))
+        actuator = plant.AddJointActuator(f"motor_{joint_name}", joints[joint_name], np.inf)
+        # The rotor, reflected through the cable reduction, adds G^2 I_rotor to its joint's inertia.
+        actuator.set_default_gear_ratio(gear_ratio)
+        actuator.set_default_rotor_inertia(p.rotor_inertia)
+        actuators.append(actuator)
 
     if visual and plant.geometry_source_is_registered():
         _add_visuals(plant, p, bodies)

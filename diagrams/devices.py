@@ -1,0 +1,102 @@
+"""What a scenario needs to know of each device, so that one builder serves them all.
+
+A DeviceBinding turns a scenario's device name into its parameters, its controller-side model, the
+plant its simulated station wraps, its controller, and the way its configuration is set and read.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from hapticsim.diagrams.errors import UserInputError
+
+
+@dataclass(frozen=True)
+class DeviceBinding:
+    name: str
+    num_motors: int
+    load_parameters: Callable  # path | None -> parameters
+    make_model: Callable  # parameters -> controller-side model
+    # (parameters, model, scenario) -> the initial configuration in the device's own terms (five-link:
+    # joint angles, delta: platform position), validated
+    initial_configuration: Callable
+    initial_motor_angles: Callable  # (parameters, configuration) -> motor angles (rad)
+    handle_start: Callable  # (model, configuration) -> handle position (m), where a test bed anchors
+    mechanism: Callable  # (parameters, test bed, time step, handle start) -> add_mechanism for the station
+    controller: Callable  # (parameters, controller config, model) -> controller Diagram
+    consistent_positions: Callable  # (plant, elements, configuration) -> plant positions, loops closed
+    true_motor_angles: Callable  # (plant, elements, q) -> motor angles
+    true_handle_position: Callable  # (elements, model, q, motor angles) -> handle position (m)
+    measured_handle_position: Callable  # (model, encoder angles) -> handle position (m)
+
+
+def _five_link() -> DeviceBinding:
+    from hapticsim.diagrams.five_link.controller import make_five_link_controller
+    from hapticsim.diagrams.five_link.model import FiveLinkModel
+    from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+    from hapticsim.diagrams.five_link.plant import actuated_angles, consistent_positions
+    from hapticsim.diagrams.five_link.station_plant import five_link_mechanism
+
+    def initial(params, model, scenario):
+        if scenario.initial_position:
+            raise UserInputError("initial_position is for the delta device; the five-link device starts at initial_q")
+        q = np.asarray(scenario.initial_q, dtype=float) if scenario.initial_q else params.home_configuration()
+        violations = params.limit_violations(q)
+        if violations:
+            raise UserInputError(f"initial_q outside the joint limits: {'; '.join(violations)}")
+        return q
+
+    return DeviceBinding(
+        name="five-link", num_motors=3, load_parameters=load_five_link_parameters, make_model=FiveLinkModel,
+        initial_configuration=initial,
+        initial_motor_angles=lambda params, q: q,
+        handle_start=lambda model, q: model.handle_position(q),
+        mechanism=five_link_mechanism,
+        controller=make_five_link_controller,
+        consistent_positions=consistent_positions,
+        true_motor_angles=actuated_angles,
+        true_handle_position=lambda elements, model, q, motors: model.handle_position(motors),
+        measured_handle_position=lambda model, motors: model.handle_position(motors),
+    )
+
+
+def _delta() -> DeviceBinding:
+    from hapticsim.diagrams.delta import kinematics
+    from hapticsim.diagrams.delta.controller import make_delta_controller
+    from hapticsim.diagrams.delta.inspection import home_position
+    from hapticsim.diagrams.delta.model import DeltaModel
+    from hapticsim.diagrams.delta.parameters import load_delta_parameters
+    from hapticsim.diagrams.delta.plant import actuated_angles, consistent_positions, platform_position
+    from hapticsim.diagrams.delta.station_plant import delta_mechanism
+
+    def initial(params, model, scenario):
+        if scenario.initial_q:
+            raise UserInputError("the delta device starts at initial_position (m), not initial_q")
+        p = np.asarray(scenario.initial_position, dtype=float) if scenario.initial_position else home_position(params)
+        if kinematics.inverse_kinematics(params, p) is None:
+            raise UserInputError(f"initial_position {p.tolist()} m is out of the delta device's reach")
+        return p
+
+    return DeviceBinding(
+        name="delta", num_motors=4, load_parameters=load_delta_parameters, make_model=DeltaModel,
+        initial_configuration=initial,
+        initial_motor_angles=lambda params, p: kinematics.inverse_kinematics(params, p)[:, :2].ravel(),
+        handle_start=lambda model, p: np.asarray(p, dtype=float),
+        mechanism=lambda params, test_bed, time_step, start: delta_mechanism(params, test_bed, time_step),
+        controller=make_delta_controller,
+        consistent_positions=consistent_positions,
+        true_motor_angles=lambda plant, elements, q: actuated_angles(elements, q),
+        true_handle_position=lambda elements, model, q, motors: platform_position(elements, q),
+        measured_handle_position=lambda model, motors: model.platform_position(motors),
+    )
+
+
+_BINDINGS = {"five-link": _five_link, "delta": _delta}
+DEVICES = tuple(_BINDINGS)
+
+
+def device_binding(name: str) -> DeviceBinding:
+    if name not in _BINDINGS:
+        raise UserInputError(f"unknown device {name!r}; choose from {', '.join(DEVICES)}")
+    return _BINDINGS[name]()
