@@ -6,6 +6,7 @@ becomes one line on stderr and exit status 2; nothing else is caught.
 
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
@@ -61,10 +62,8 @@ def cmd_inspect(args) -> int:
 
         if args.q is not None:
             raise UserInputError("the delta device is inspected at a platform position: use --p X,Y,Z")
-        if args.passive == "on":
-            raise UserInputError("passive (counterweight) compensation of the delta device is not modelled yet")
         p = _floats(args.p, 3, "--p") if args.p is not None else None
-        report = inspect_delta(params, p, allow_unreachable=args.json)
+        report = inspect_delta(params, p, allow_unreachable=args.json, passive=args.passive == "on")
         print(json.dumps(report, indent=2) if args.json else format_delta_inspection(report))
         return 0
     from hapticsim.diagrams.five_link.inspection import format_inspection, inspect_five_link
@@ -201,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("--q", help="five-link: joint angles theta1,theta2,theta3 in rad (default: mid-range)")
     inspect.add_argument("--p", help="delta: platform position X,Y,Z in m (default: home)")
     inspect.add_argument("--passive", choices=("on", "off"), default="off",
-                         help="delta: with the counterweight mechanism (not modelled yet: off)")
+                         help="delta: with the counterweight mechanism's constant upward force (default off)")
     inspect.add_argument("--params", help="YAML parameter file overriding the defaults")
     inspect.add_argument("--json", action="store_true", help="print one JSON object")
     inspect.set_defaults(run=cmd_inspect)
@@ -273,6 +272,9 @@ def main(argv=None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # the reader went away (`hapticsim ... | head`): not an error of ours
+        sys.stderr = open(os.devnull, "w")
+        return 0
 
 
 if __name__ == "__main__":

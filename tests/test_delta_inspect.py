@@ -35,6 +35,10 @@ def test_a_point_out_of_reach_is_an_error_unless_json():
     assert report["reachable"] is False and report["end_force_N"] is None and report["p_m"] == [0.0, 0.0, 0.5]
 
 
-def test_passive_compensation_is_refused_until_it_is_modelled():
-    result = run("--passive", "on")
-    assert result.returncode == 2 and "not modelled" in result.stderr
+def test_passive_on_takes_the_counterweight_force_off_the_motors():
+    off, on = (json.loads(run("--json", "--passive", mode).stdout) for mode in ("off", "on"))
+    f_n = on["parameters"]["counterweight_mass"] * on["parameters"]["g"] / on["parameters"]["leverage"]
+    np.testing.assert_allclose(np.subtract(off["end_force_N"], on["end_force_N"]), [0.0, 0.0, f_n], atol=1e-12)
+    J_a = np.array(on["active_jacobian"])
+    np.testing.assert_allclose(J_a.T @ np.array(on["motor_torque_Nm"]), on["end_force_N"], atol=1e-9)
+    assert np.linalg.norm(on["motor_torque_Nm"]) < np.linalg.norm(off["motor_torque_Nm"])

@@ -46,6 +46,10 @@ G_alpha: 10.0                   # 1 [chosen]
 G_beta: 10.0                    # 1 [chosen]
 rotor_inertia: 1.42e-5          # kg*m^2 [chosen] as the five-link device's motors
 
+# Passive compensation mechanism (Section 3), used when it is switched on (inspect --passive on)
+counterweight_mass: 0.32        # kg [paper] the prototype's counterweights, in total (Section 5)
+leverage: 2.0                   # 1 [paper] P_nP_0 / P_mP_0 (Section 3.1): f_n = counterweight_mass g / leverage
+
 # Joint limits [lower, upper], rad (both chains) [fit] to the 3023 vertices at 20 mm of Section 4.2
 # (3046 vertices with the grid through the origin and singularity margin 0.05; the volume is 0.0244 m^3).
 alpha_limits: [-0.4, 1.0]       # upper arm elevation, -23 to 57 deg

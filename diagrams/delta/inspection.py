@@ -6,6 +6,7 @@ import numpy as np
 
 from hapticsim.diagrams.delta.grid import workspace_grid
 from hapticsim.diagrams.delta.parameters import DeltaParameters
+from hapticsim.diagrams.delta.passive import PassiveDesign, compensated_motor_torques
 from hapticsim.diagrams.delta.statics import gravity_balance, potential_energies
 from hapticsim.diagrams.errors import UserInputError
 
@@ -21,9 +22,12 @@ def home_position(params: DeltaParameters) -> np.ndarray:
     return grid.points[np.argmin(np.linalg.norm(grid.points - centre, axis=1))].copy()
 
 
-def inspect_delta(params: DeltaParameters, p=None, *, allow_unreachable: bool = False) -> dict:
+def inspect_delta(params: DeltaParameters, p=None, *, allow_unreachable: bool = False, passive: bool = False) -> dict:
     """Everything `inspect delta` reports, JSON-ready; p defaults to the home position.
 
+    passive: with the counterweight mechanism, which pushes the platform up with the constant force
+    f_n = counterweight_mass g / leverage: the motors then supply F_e - f_n e_z, and the counterweights'
+    potential energy, -f_n z_e (they sink as the platform rises), joins the total.
     An unreachable p is refused unless allow_unreachable, in which case the report says
     "reachable": false and its pose-dependent fields are null.
     """
@@ -43,13 +47,15 @@ def inspect_delta(params: DeltaParameters, p=None, *, allow_unreachable: bool = 
         if not allow_unreachable:
             raise UserInputError(f"p = {p.tolist()} m is out of the delta device's reach (or its joint limits)")
         return report
+    f_n = PassiveDesign.from_counterweight(params.counterweight_mass, params.leverage, params.g).f_n if passive else 0.0
+    end_force = balance.F_e - np.array([0.0, 0.0, f_n])
     report.update(
         joint_angles_rad={f"chain{i + 1}": dict(zip(("alpha", "beta", "gamma"), map(float, balance.q[i])))
                           for i in range(2)},
-        end_force_N=balance.F_e.tolist(),
-        motor_torque_Nm=balance.M_a.tolist(),
+        end_force_N=end_force.tolist(),
+        motor_torque_Nm=compensated_motor_torques(params, balance.q, f_n).tolist(),
         active_jacobian=balance.J_a.tolist(),
-        potential_energy_J=float(potential_energies(params, p).total),
+        potential_energy_J=float(potential_energies(params, p).total - f_n * p[2]),
     )
     return report
 

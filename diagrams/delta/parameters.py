@@ -114,6 +114,10 @@ class DeltaParameters:
     G_beta: float = _NAN  # 1, reduction of the beta_i (crank) drives
     rotor_inertia: float = _NAN  # kg*m^2, motor rotor, motor side (may be zero)
 
+    # Passive compensation mechanism (Section 3): counterweights at P_m of the 2R1T lever.
+    counterweight_mass: float = _NAN  # kg, all counterweights together
+    leverage: float = _NAN  # 1, P_nP_0 / P_mP_0 of eq. (12)
+
     # Joint limits [lower, upper], rad (both chains).
     alpha_limits: list[float] = field(default_factory=_pair)
     beta_limits: list[float] = field(default_factory=_pair)
@@ -159,6 +163,10 @@ class DeltaParameters:
         for name in ("K", "G_alpha", "G_beta"):
             if getattr(self, name) <= 0:
                 fail(name, f"must be positive (got {getattr(self, name)})")
+        if self.counterweight_mass < 0:
+            fail("counterweight_mass", f"is a mass and must not be negative (got {self.counterweight_mass} kg)")
+        if self.leverage <= 0:
+            fail("leverage", f"must be positive (got {self.leverage})")
         if self.rotor_inertia < 0:
             fail("rotor_inertia", f"must not be negative (got {self.rotor_inertia} kg*m^2)")
         if self.m_aux < 0:
