@@ -17,13 +17,13 @@ class DeviceBinding:
     name: str
     num_motors: int
     load_parameters: Callable  # path | None -> parameters
-    make_model: Callable  # parameters -> controller-side model
+    make_model: Callable  # (parameters, scenario) -> controller-side model
     # (parameters, model, scenario) -> the initial configuration in the device's own terms (five-link:
     # joint angles, delta: platform position), validated
     initial_configuration: Callable
     initial_motor_angles: Callable  # (parameters, configuration) -> motor angles (rad)
     handle_start: Callable  # (model, configuration) -> handle position (m), where a test bed anchors
-    mechanism: Callable  # (parameters, test bed, time step, handle start) -> add_mechanism for the station
+    mechanism: Callable  # (parameters, scenario, time step, handle start) -> add_mechanism for the station
     controller: Callable  # (parameters, controller config, model) -> controller Diagram
     consistent_positions: Callable  # (plant, elements, configuration) -> plant positions, loops closed
     true_motor_angles: Callable  # (plant, elements, q) -> motor angles
@@ -38,6 +38,12 @@ def _five_link() -> DeviceBinding:
     from hapticsim.diagrams.five_link.plant import actuated_angles, consistent_positions
     from hapticsim.diagrams.five_link.station_plant import five_link_mechanism
 
+    def model(params, scenario):
+        if scenario.passive_compensation:
+            raise UserInputError("passive_compensation is the delta device's counterweight mechanism; the "
+                                 "five-link device's counterbalances are in its parameters (M_BC, M_BD)")
+        return FiveLinkModel(params)
+
     def initial(params, model, scenario):
         if scenario.initial_position:
             raise UserInputError("initial_position is for the delta device; the five-link device starts at initial_q")
@@ -48,11 +54,12 @@ def _five_link() -> DeviceBinding:
         return q
 
     return DeviceBinding(
-        name="five-link", num_motors=3, load_parameters=load_five_link_parameters, make_model=FiveLinkModel,
+        name="five-link", num_motors=3, load_parameters=load_five_link_parameters, make_model=model,
         initial_configuration=initial,
         initial_motor_angles=lambda params, q: q,
         handle_start=lambda model, q: model.handle_position(q),
-        mechanism=five_link_mechanism,
+        mechanism=lambda params, scenario, time_step, start: five_link_mechanism(params, scenario.test_bed,
+                                                                                 time_step, start),
         controller=make_five_link_controller,
         consistent_positions=consistent_positions,
         true_motor_angles=actuated_angles,
@@ -70,6 +77,10 @@ def _delta() -> DeviceBinding:
     from hapticsim.diagrams.delta.plant import actuated_angles, consistent_positions, platform_position
     from hapticsim.diagrams.delta.station_plant import delta_mechanism
 
+    def model(params, scenario):
+        f_n = params.counterweight_mass * params.g / params.leverage if scenario.passive_compensation else 0.0
+        return DeltaModel(params, passive_force_N=f_n)
+
     def initial(params, model, scenario):
         if scenario.initial_q:
             raise UserInputError("the delta device starts at initial_position (m), not initial_q")
@@ -79,11 +90,12 @@ def _delta() -> DeviceBinding:
         return p
 
     return DeviceBinding(
-        name="delta", num_motors=4, load_parameters=load_delta_parameters, make_model=DeltaModel,
+        name="delta", num_motors=4, load_parameters=load_delta_parameters, make_model=model,
         initial_configuration=initial,
         initial_motor_angles=lambda params, p: kinematics.inverse_kinematics(params, p)[:, :2].ravel(),
         handle_start=lambda model, p: np.asarray(p, dtype=float),
-        mechanism=lambda params, test_bed, time_step, start: delta_mechanism(params, test_bed, time_step),
+        mechanism=lambda params, scenario, time_step, start: delta_mechanism(
+            params, scenario.test_bed, time_step, passive=scenario.passive_compensation),
         controller=make_delta_controller,
         consistent_positions=consistent_positions,
         true_motor_angles=lambda plant, elements, q: actuated_angles(elements, q),

@@ -37,6 +37,7 @@ class Scenario:
     initial_q: list[float] = field(default_factory=list)  # rad, five-link joint angles at t = 0; [] for home
     initial_position: list[float] = field(default_factory=list)  # m, delta platform position at t = 0; [] for home
     duration: float = 5.0  # s, simulated time
+    passive_compensation: bool = False  # delta: the counterweight mechanism (Section 3) in the plant and the model
     random_seed: int = 0  # seeds every random element of the run
     desired_force: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # N, base frame
     desired_force_start: float = 0.0  # s, when desired_force is switched on (zero before)

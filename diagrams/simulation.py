@@ -97,7 +97,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     device = device_binding(scenario.device)
     try:
         params = device.load_parameters(scenario.parameters or None)
-        model = device.make_model(params)
+        model = device.make_model(params, scenario)
         initial = device.initial_configuration(params, model, scenario)
     except UserInputError as error:
         raise UserInputError(f"scenario {name}: {error}") from None
@@ -106,7 +106,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
 
     builder = DiagramBuilder()
     try:
-        add_mechanism = device.mechanism(params, scenario.test_bed, getattr(scenario.backend, "time_step", period),
+        add_mechanism = device.mechanism(params, scenario, getattr(scenario.backend, "time_step", period),
                                          handle_start)
         controller = device.controller(params, scenario.controller, model)
     except ValueError as error:

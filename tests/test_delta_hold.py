@@ -45,3 +45,11 @@ def test_the_stub_runs_the_same_delta_controller():
 
     log = simulate(name, with_backend(scenario, "stub"), duration=0.05)
     assert log.signals["encoder_angle"].shape[1] == 4 and np.abs(log.signals["motor_current"]).max() > 0.3
+
+
+def test_combined_passive_and_model_compensation_holds_with_less_current():
+    name, scenario = load_scenario("delta-hold")
+    active = simulate(name, scenario, duration=1.0)
+    combined = simulate(name, apply_overrides(scenario, ["passive_compensation=true"]), duration=1.0)
+    assert summarize(combined)["handle_drift_m"] < 1e-3
+    assert np.abs(combined.signals["motor_current"]).max() < 0.95 * np.abs(active.signals["motor_current"]).max()

@@ -185,3 +185,23 @@ def test_view_delta_shows_the_mechanism_and_returns(capsys):
     view_delta(load_delta_parameters(), duration=0.3, meshcat=meshcat)
     assert meshcat.web_url() in capsys.readouterr().out
     assert meshcat.HasPath("/drake/visualizer/delta")
+
+
+def test_the_counterweight_mechanism_takes_its_force_off_the_motors(params):
+    """With the passive mechanism in the plant, the torques of statics with f_n = m_cw g / leverage hold the
+    platform, and the uncompensated torques now push it up: the counterweight really acts."""
+    from hapticsim.diagrams.delta.passive import compensated_motor_torques
+
+    builder = DiagramBuilder()
+    plant, _, elements = add_delta_plant(builder, params, passive=True)
+    passive_sap = (builder.Build(), plant, elements)
+    f_n = params.counterweight_mass * params.g / params.leverage
+    p = home_position(params)
+    q = kin.inverse_kinematics(params, p)
+    final, gap = _simulate(passive_sap, p, compensated_motor_torques(params, q, f_n))
+    assert np.linalg.norm(final - p) < 1e-3 and gap < 1e-6
+    pushed, _ = _simulate(passive_sap, p, statics.gravity_balance(params, p).M_a, duration=0.2)
+    assert pushed[2] > p[2] + 0.005
+    # The lever: the counterweight sits at -z / leverage.
+    positions = consistent_positions(plant, elements, p)
+    assert positions[elements.joints["counterweight_z"].position_start()] == pytest.approx(-p[2] / params.leverage)

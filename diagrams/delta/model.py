@@ -18,14 +18,17 @@ from hapticsim.diagrams.errors import UserInputError
 class DeltaModel:
     """q, p, gravity torques M_a and the force-rendering map (J_a^T)^+ at the motor angles."""
 
-    def __init__(self, params: DeltaParameters, *, max_gap_m: float = 1e-3, max_iterations: int = 20):
+    def __init__(self, params: DeltaParameters, *, passive_force_N: float = 0.0, max_gap_m: float = 1e-3,
+                 max_iterations: int = 20):
+        """passive_force_N: the counterweight mechanism's constant upward force on the platform, which the
+        motors then need not supply (0: no mechanism)."""
         self.params = params
         self._R = [kinematics.chain_rotation(params, c) for c in (1, 2)]
         self._base = [kinematics.chain_mount(params, c) - kinematics.chain_offset(params, c) for c in (1, 2)]
         self._gamma = np.zeros(2)  # warm start
         self._key = None
         self._max_gap, self._max_iterations = max_gap_m, max_iterations
-        self._platform_weight = statics.platform_weight(params)
+        self._platform_weight = statics.platform_weight(params) - np.array([0.0, 0.0, passive_force_N])
         K, G = params.motor_constants()
         self.torque_constant, self.gear_ratio = K, G
 

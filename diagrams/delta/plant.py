@@ -105,13 +105,19 @@ def add_delta(
     params: DeltaParameters,
     *,
     loop_constraints: bool = True,
+    passive: bool = False,
     visual: bool = True,
     name: str = "delta",
 ) -> DeltaElements:
     """Adds the device to an unfinalized plant (module docstring: bodies, joints, constraints).
 
     loop_constraints adds the four ball constraints (they need a discrete SAP plant); without them the
-    plant is the spanning tree, what a ClosedChainModel needs. visual registers simple shapes when the
+    plant is the spanning tree, what a ClosedChainModel needs. passive adds the counterweight mechanism
+    (Section 3): the counterweight (params.counterweight_mass) on a vertical prismatic joint, coupled
+    to the platform's height by the lever, z_cw = -z / leverage (a coupler constraint, SAP). The
+    pantographs are taken as ideal (massless, balanced by their own weight as the paper has them):
+    the platform moves freely sideways, and the counterweight pushes it up with
+    f_n = m_cw g / leverage while adding m_cw / leverage^2 to its inertia along z. visual registers simple shapes when the
     plant has a SceneGraph.
     """
     p = params
@@ -173,6 +179,12 @@ def add_delta(
     if loop_constraints:
         for loop in loops:
             plant.AddBallConstraint(loop.body_P, loop.p_P, loop.body_Q, loop.p_Q)
+    if passive:
+        counterweight = body("counterweight", p.counterweight_mass, [0, 0, 0])
+        bodies["counterweight"] = counterweight
+        joints["counterweight_z"] = plant.AddJoint(
+            PrismaticJoint("counterweight_z", plant.world_frame(), counterweight.body_frame(), [0.0, 0.0, 1.0]))
+        plant.AddCouplerConstraint(joints["counterweight_z"], joints["platform_z"], -1.0 / p.leverage, 0.0)
 
     actuators = []
     _, gear_ratios = p.motor_constants()
@@ -215,6 +227,8 @@ def consistent_positions(plant: MultibodyPlant, elements: DeltaElements, p, q=No
     q = plant.GetDefaultPositions() if q is None else np.array(q, dtype=float)
     for name, value in angles.items():
         q[elements.joints[name].position_start()] = value
+    if "counterweight_z" in elements.joints:  # the lever of the passive mechanism
+        q[elements.joints["counterweight_z"].position_start()] = -float(np.asarray(p)[2]) / elements.params.leverage
     return q
 
 
@@ -255,7 +269,7 @@ def _add_visuals(plant, p, bodies):
     plant.RegisterVisualGeometry(bodies["platform"], RigidTransform(), Box(0.03, 2 * p.l + 0.02, 0.02), "platform", green)
 
 
-def add_delta_plant(builder, params: DeltaParameters, time_step: float = 1e-3):
+def add_delta_plant(builder, params: DeltaParameters, time_step: float = 1e-3, passive: bool = False):
     """A finalized discrete SAP plant (with SceneGraph, gravity -g along z) holding the device, loops closed.
 
     Returns (plant, scene_graph, elements).
@@ -264,7 +278,7 @@ def add_delta_plant(builder, params: DeltaParameters, time_step: float = 1e-3):
         raise ValueError(f"time_step must be positive for a plant with loop constraints (got {time_step})")
     config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap")
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    elements = add_delta(plant, params)
+    elements = add_delta(plant, params, passive=passive)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.g])
     plant.Finalize()
     return plant, scene_graph, elements

@@ -8,13 +8,14 @@ from hapticsim.diagrams.test_beds import Free, TestBed
 from hapticsim.hardware.simulated_device import MechanismPlant
 
 
-def delta_mechanism(params: DeltaParameters, test_bed: TestBed, time_step: float):
-    """add_mechanism(builder) for make_station: the delta device, loops closed, in a SAP plant."""
+def delta_mechanism(params: DeltaParameters, test_bed: TestBed, time_step: float, passive: bool = False):
+    """add_mechanism(builder) for make_station: the delta device, loops closed, in a SAP plant, with
+    the counterweight mechanism if passive."""
     if not isinstance(test_bed, Free):
         raise ValueError(f"the delta device has no {type(test_bed).__name__} test bed yet (only Free)")
 
     def add(builder: DiagramBuilder) -> MechanismPlant:
-        plant, scene_graph, elements = add_delta_plant(builder, params, time_step=time_step)
+        plant, scene_graph, elements = add_delta_plant(builder, params, time_step=time_step, passive=passive)
         K, G = params.motor_constants()
         return MechanismPlant(
             plant=plant,
