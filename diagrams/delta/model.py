@@ -8,6 +8,8 @@ solution (two or three iterations at 1 kHz); with quantized, slightly inconsiste
 the least-squares estimate. Built from the parameters alone, like the five-link model.
 """
 
+import math
+
 import numpy as np
 
 from hapticsim.diagrams.delta import kinematics, statics
@@ -33,11 +35,22 @@ class DeltaModel:
         self.torque_constant, self.gear_ratio = K, G
 
     def _platform_from_chain(self, i, a, b, g):
+        """The platform point chain i implies, and its derivative in gamma_i (both m, (3,))."""
         l1, l2 = self.params.l_C2C3, self.params.l_C1C2
-        v = np.array([-l2 * np.sin(g), l1 * np.cos(a) - l2 * np.cos(g) * np.cos(b),
-                      l1 * np.sin(a) - l2 * np.cos(g) * np.sin(b)])
-        dv = np.array([-l2 * np.cos(g), l2 * np.sin(g) * np.cos(b), l2 * np.sin(g) * np.sin(b)])
-        return self._base[i] + self._R[i] @ v, self._R[i] @ dv
+        sa, ca, sb, cb, sg, cg = math.sin(a), math.cos(a), math.sin(b), math.cos(b), math.sin(g), math.cos(g)
+        R = self._R[i]
+        v = R @ np.array([-l2 * sg, l1 * ca - l2 * cg * cb, l1 * sa - l2 * cg * sb])
+        dv = R @ np.array([-l2 * cg, l2 * sg * cb, l2 * sg * sb])
+        return self._base[i] + v, dv
+
+    def _chain_jacobian_inverse(self, i, a, b, g):
+        """B_i^-1 (3 x 3, rad/m): the chain's joint rates from the velocity of its end (eqs. (3), (4))."""
+        l1, l2 = self.params.l_C2C3, self.params.l_C1C2
+        sa, ca, sb, cb, sg, cg = math.sin(a), math.cos(a), math.sin(b), math.cos(b), math.sin(g), math.cos(g)
+        local = np.array([[0.0, 0.0, -l2 * cg],
+                          [-l1 * sa, l2 * cg * sb, l2 * sg * cb],
+                          [l1 * ca, -l2 * cg * cb, l2 * sg * sb]])
+        return np.linalg.inv(self._R[i] @ local)
 
     def configuration(self, motors) -> np.ndarray:
         """(2, 3) rad, rows (alpha_i, beta_i, gamma_i), from motors = (alpha1, beta1, alpha2, beta2)."""
@@ -66,8 +79,10 @@ class DeltaModel:
         self._gamma, self._key = gamma, key
         self._q = np.array([[a1, b1, gamma[0]], [a2, b2, gamma[1]]])
         self._p = 0.5 * (p1 + p2)
-        # One full Jacobian serves both: F_e = J^T M_c + F_m (eq. (10)) and J_a = its motor rows.
-        J = kinematics.full_jacobian(self.params, self._q)
+        # One full Jacobian J = [B_1^-1; B_2^-1] serves both: F_e = J^T M_c + F_m (eq. (10)) and J_a = its
+        # motor rows (the same as kinematics.full_jacobian, without its batching overhead at 1 kHz).
+        J = np.vstack([self._chain_jacobian_inverse(0, a1, b1, gamma[0]),
+                       self._chain_jacobian_inverse(1, a2, b2, gamma[1])])
         F_e = J.T @ statics.joint_gravity_torques(self.params, self._q) + self._platform_weight
         J_a = J[list(kinematics.ACTIVE_ROWS)]
         # (J_a^T)^+ = J_a (J_a^T J_a)^-1 for a J_a of full column rank (away from singularities).
