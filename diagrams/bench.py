@@ -59,6 +59,34 @@ def realtime_factor(scenario_name: str, repetitions: int = 3, duration: float = 
     return {"median": statistics.median(factors), "runs": factors, "scenario": name, "duration_s": duration}
 
 
+def grid_lookup_us(lookups: int = 20000) -> dict:
+    """Wall time of one GridInterpolator lookup (fast path) on the delta device's 20 mm workspace grid."""
+    from hapticsim.diagrams.delta.grid import workspace_grid
+    from hapticsim.diagrams.delta.parameters import load_delta_parameters
+    from hapticsim.diagrams.delta.statics import gravity_balance_batch
+    from hapticsim.systems.grid_interpolation import GridInterpolator
+
+    params = load_delta_parameters()
+    grid = workspace_grid(params, 0.02)
+    shape = tuple(grid.indices.max(axis=0) - grid.indices.min(axis=0) + 1)
+    low = grid.indices.min(axis=0)
+    valid = np.zeros(shape, bool)
+    values = np.zeros(shape + (4,))
+    _, torques, ok = gravity_balance_batch(params, grid.points)
+    cells = tuple((grid.indices - low).T)
+    valid[cells], values[cells] = ok, torques
+    interpolator = GridInterpolator(grid.origin_m + grid.spacing_m * low, grid.spacing_m, values, valid)
+    points = grid.points[np.random.default_rng(0).integers(0, grid.count, lookups)] + 0.009
+    samples = []
+    for p in points:
+        start = time.perf_counter()
+        interpolator(p)
+        samples.append(time.perf_counter() - start)
+    samples = np.array(samples) * 1e6
+    return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "lookups": lookups,
+            "vertices": int(grid.count)}
+
+
 def run_bench(progress=print) -> dict:
     progress("controller tick ...")
     tick = controller_tick_us()
@@ -69,5 +97,9 @@ def run_bench(progress=print) -> dict:
     progress("closed-loop delta simulation with gravity compensation (delta-hold) ...")
     delta = realtime_factor("delta-hold")
     progress(f"  {delta['median']:.1f}x real time")
+    progress("grid lookup ...")
+    lookup = grid_lookup_us()
+    progress(f"  median {lookup['median']:.1f} us")
     return {"controller_tick_us": tick, "five_link_realtime_factor": five_link["median"],
-            "delta_realtime_factor": delta["median"], "details": {"five_link": five_link, "delta": delta}}
+            "delta_realtime_factor": delta["median"], "grid_lookup_us": lookup,
+            "details": {"five_link": five_link, "delta": delta}}
