@@ -153,6 +153,58 @@ def cmd_optimize_passive(args) -> int:
     return _emit(result, args.json)
 
 
+def cmd_calibrate(args) -> int:
+    from hapticsim.diagrams.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
+    from hapticsim.diagrams.report import Progress
+
+    if not args.spacing > 0:
+        raise UserInputError(f"--spacing must be positive (got {args.spacing} m)")
+    if args.method == "procedure":
+        raise UserInputError("the procedure calibration (simulated move-hold-record) is not implemented yet; "
+                             "use --method model")
+    params = _device_parameters(args.device, args.params)
+    progress = Progress()
+    progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
+    calibrate = calibrate_delta_by_model if args.device == "delta" else calibrate_five_link_by_model
+    grid = calibrate(params, args.spacing)
+    out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
+    grid.save(out)
+    progress(f"{grid.valid_count} valid vertices of {int(np.prod(grid.shape))}; wrote {out}")
+    return _emit(_grid_info(grid) | {"file": str(out)}, None)
+
+
+def _grid_info(grid) -> dict:
+    return {"device": grid.device, "origin_m": grid.origin_m.tolist(), "spacing_m": grid.spacing_m,
+            "shape": list(grid.shape), "valid_count": grid.valid_count, "method": grid.method,
+            "fingerprint": grid.fingerprint}
+
+
+def cmd_grid(args) -> int:
+    from hapticsim.diagrams.calibration.grid_file import load_grid
+    from hapticsim.systems.grid_interpolation import GridInterpolator
+
+    grid = load_grid(args.file)
+    if args.action == "info":
+        info = _grid_info(grid)
+        if args.json:
+            return _emit(info, None)
+        print("\n".join(f"{key:12s} {value}" for key, value in info.items()))
+        return 0
+    if args.p is None:
+        raise UserInputError("grid query needs --p X,Y,Z")
+    p = _floats(args.p, 3, "--p")
+    result = GridInterpolator(grid.origin_m, grid.spacing_m, grid.forces_N, grid.valid, policy="none").lookup(p)
+    if result.value is None:
+        raise UserInputError(f"p = {p.tolist()} m is outside the grid or in a cell without a valid vertex")
+    answer = {"force_N": result.value.tolist(), "weights": result.weights.tolist(),
+              "valid_vertices": [v.tolist() for v, ok in zip(result.vertices, result.valid) if ok]}
+    if args.json:
+        return _emit(answer, None)
+    print(f"force (N)        {answer['force_N']}")
+    print(f"valid corners    {len(answer['valid_vertices'])} of 8")
+    return 0
+
+
 def cmd_bench(args) -> int:
     from hapticsim.diagrams.bench import run_bench
 
@@ -256,6 +308,22 @@ def build_parser() -> argparse.ArgumentParser:
     optimize.add_argument("--vary-lever", action="store_true",
                           help="delta: also vary the leverage ratio and the counterweight mass")
     optimize.set_defaults(run=cmd_optimize_passive)
+
+    calibrate = commands.add_parser("calibrate", help="calibrate the holding forces on a grid of the workspace")
+    calibrate.add_argument("device", choices=DEVICES)
+    calibrate.add_argument("--spacing", type=float, default=0.02, help="grid spacing in m (default 0.02)")
+    calibrate.add_argument("--method", choices=("model", "procedure"), default="model",
+                           help="model: a static solve per vertex (the procedure method is not implemented yet)")
+    calibrate.add_argument("--params", help="YAML parameter file overriding the defaults")
+    calibrate.add_argument("--out", help="grid file to write (default: out/DEVICE-grid-Dmm.npz)")
+    calibrate.set_defaults(run=cmd_calibrate)
+
+    grid = commands.add_parser("grid", help="read a calibration grid file")
+    grid.add_argument("action", choices=("info", "query"))
+    grid.add_argument("file", help="a grid file written by hapticsim calibrate")
+    grid.add_argument("--p", help="query: handle position X,Y,Z in m")
+    grid.add_argument("--json", action="store_true", help="print one JSON object")
+    grid.set_defaults(run=cmd_grid)
 
     bench = commands.add_parser("bench", help="benchmark the control loop and the closed-loop simulation")
     bench.add_argument("--json", help="also write the results here")

@@ -1,0 +1,90 @@
+"""Model calibration grids and their files: faithful to the statics, round-tripped, and refused when wrong."""
+
+import dataclasses
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from hapticsim.diagrams.calibration.grid_file import load_grid, parameter_fingerprint
+from hapticsim.diagrams.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
+from hapticsim.diagrams.delta import statics
+from hapticsim.diagrams.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.five_link import analytic
+from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+from hapticsim.systems.grid_interpolation import GridInterpolator
+
+
+@pytest.fixture(scope="module")
+def delta_grid():
+    return calibrate_delta_by_model(load_delta_parameters(), 0.03)
+
+
+def test_delta_model_grid_holds_the_statics_at_its_vertices(delta_grid):
+    params = load_delta_parameters()
+    points = delta_grid.vertex_positions()[delta_grid.valid]
+    for p, F, M in list(zip(points, delta_grid.forces_N[delta_grid.valid], delta_grid.torques_Nm[delta_grid.valid]))[::50]:
+        balance = statics.gravity_balance(params, p)
+        np.testing.assert_allclose(F, balance.F_e, atol=1e-9)
+        np.testing.assert_allclose(M, balance.M_a, atol=1e-9)
+    # Interpolating the grid at a vertex gives it back exactly.
+    grid = GridInterpolator(delta_grid.origin_m, delta_grid.spacing_m, delta_grid.forces_N, delta_grid.valid)
+    np.testing.assert_allclose(grid(points[7]), delta_grid.forces_N[delta_grid.valid][7], atol=1e-12)
+
+
+def test_five_link_model_grid_forces_hold_the_gravity_torque():
+    params = load_five_link_parameters()
+    grid = calibrate_five_link_by_model(params, 0.05)
+    from hapticsim.diagrams.evaluation.workspace import five_link_inverse_kinematics
+
+    for p, F, N in list(zip(grid.vertex_positions()[grid.valid], grid.forces_N[grid.valid], grid.torques_Nm[grid.valid]))[::20]:
+        theta = five_link_inverse_kinematics(params, p)
+        np.testing.assert_allclose(analytic.jacobian(params, theta).T @ F, N, atol=1e-9)  # J^T F = N
+
+
+def test_a_grid_file_round_trips(delta_grid, tmp_path):
+    path = delta_grid.save(tmp_path / "g.npz")
+    loaded = load_grid(path, device="delta", fingerprint=parameter_fingerprint(load_delta_parameters()))
+    for field in ("valid", "forces_N", "torques_Nm", "done", "origin_m"):
+        np.testing.assert_array_equal(getattr(loaded, field), getattr(delta_grid, field))
+    assert loaded.method == "model" and loaded.spacing_m == delta_grid.spacing_m
+
+
+def test_wrong_truncated_or_foreign_files_are_refused(delta_grid, tmp_path):
+    path = delta_grid.save(tmp_path / "g.npz")
+    with pytest.raises(UserInputError, match="five-link"):
+        load_grid(path, device="five-link")
+    other = dataclasses.replace(load_delta_parameters(), m_e=0.5)
+    with pytest.raises(UserInputError, match="other parameters"):
+        load_grid(path, fingerprint=parameter_fingerprint(other))
+    truncated = tmp_path / "t.npz"
+    truncated.write_bytes(path.read_bytes()[:2000])
+    with pytest.raises(UserInputError, match="truncated or corrupted"):
+        load_grid(truncated)
+    foreign = tmp_path / "f.npz"
+    np.savez(foreign, x=np.zeros(3))
+    with pytest.raises(UserInputError, match="truncated or corrupted|not a hapticsim"):
+        load_grid(foreign)
+
+
+def test_grid_cli_info_and_query(tmp_path):
+    path = tmp_path / "d.npz"
+    assert subprocess.run(["hapticsim", "calibrate", "delta", "--spacing", "0.03", "--out", str(path)],
+                          capture_output=True, text=True, timeout=120).returncode == 0
+    info = json.loads(subprocess.run(["hapticsim", "grid", "info", str(path), "--json"],
+                                     capture_output=True, text=True, timeout=60).stdout)
+    assert {"device", "origin_m", "spacing_m", "shape", "valid_count", "method"} <= set(info)
+    assert info["device"] == "delta" and info["spacing_m"] == 0.03
+    home = [0.28, 0.0, -0.14]
+    answer = json.loads(subprocess.run(["hapticsim", "grid", "query", str(path), "--p", ",".join(map(str, home)),
+                                        "--json"], capture_output=True, text=True, timeout=60).stdout)
+    assert {"force_N", "weights", "valid_vertices"} <= set(answer)
+    assert sum(answer["weights"]) == pytest.approx(1.0)
+    # Interpolated, not exact: within a few per cent of the statics at a point between vertices.
+    exact = statics.gravity_balance(load_delta_parameters(), np.array(home)).F_e
+    assert np.linalg.norm(np.subtract(answer["force_N"], exact)) < 0.05 * np.linalg.norm(exact)
+    result = subprocess.run(["hapticsim", "calibrate", "delta", "--method", "procedure"], capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 2 and "not implemented" in result.stderr
