@@ -88,3 +88,17 @@ def test_grid_cli_info_and_query(tmp_path):
     result = subprocess.run(["hapticsim", "calibrate", "delta", "--method", "procedure"], capture_output=True,
                             text=True, timeout=60)
     assert result.returncode == 2 and "not implemented" in result.stderr
+
+
+def test_grid_study_error_shrinks_with_the_spacing_and_picks_the_coarsest_passing_one(tmp_path):
+    path = tmp_path / "study.json"
+    result = subprocess.run(["hapticsim", "grid-study", "delta", "--spacings", "0.02,0.03,0.04", "--json", str(path),
+                             "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    study = json.loads(path.read_text())
+    assert {"spacing_m", "max_deviation_N", "vertices", "chosen_spacing_m"} <= set(study)
+    deviation, vertices = study["max_deviation_N"], study["vertices"]
+    assert deviation[0] < deviation[1] < deviation[2]  # finer grids interpolate better ...
+    assert vertices[0] > vertices[1] > vertices[2]  # ... with more vertices
+    passing = [s for s, d in zip(study["spacing_m"], deviation) if d < study["threshold_N"]]
+    assert study["chosen_spacing_m"] == (max(passing) if passing else None)
