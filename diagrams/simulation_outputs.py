@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hapticsim.diagrams.figures import pyplot, save_png
 from hapticsim.diagrams.files import write_atomically, write_json
 from hapticsim.diagrams.simulation import SimulationLog, summarize
 
@@ -20,10 +21,7 @@ def save_log(log: SimulationLog, path) -> Path:
 
 def plot_log(log: SimulationLog, path) -> Path:
     """A figure of the run: joint angles, motor currents, and the handle's drift or the sensed force."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     t, s = log.time, log.signals
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
@@ -50,11 +48,7 @@ def plot_log(log: SimulationLog, path) -> Path:
     fig.suptitle(f"{log.name}  ({'simulated device' if 'joint_angle' in s else 'driver stub'})")
     fig.tight_layout()
 
-    def write(tmp):
-        fig.savefig(tmp, format="png", dpi=100)
-
-    write_atomically(path, write)
-    plt.close(fig)
+    save_png(fig, path)
     return Path(path)
 
 

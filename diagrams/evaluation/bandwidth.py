@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hapticsim.diagrams.figures import pyplot, save_png
+
 HALF_POWER = 1.0 / np.sqrt(2.0)
 
 
@@ -96,12 +98,8 @@ def run_duration(frequency_hz: float, settle_s: float = 0.15, periods: int = 5) 
 
 def plot_frequency_responses(responses: Sequence[FrequencyResponse], path) -> None:
     """A Bode-magnitude figure like the paper's Fig. 7: gain in dB against log frequency, per axis."""
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from hapticsim.diagrams.files import write_atomically
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for response in responses:
@@ -114,5 +112,4 @@ def plot_frequency_responses(responses: Sequence[FrequencyResponse], path) -> No
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    plt.close(fig)
+    save_png(fig, path)

@@ -11,6 +11,7 @@ import numpy as np
 
 from hapticsim.diagrams.calibration.model_method import calibrate_delta_by_model
 from hapticsim.diagrams.delta.statics import gravity_balance_batch
+from hapticsim.diagrams.figures import pyplot, save_png
 from hapticsim.systems.grid_interpolation import GridInterpolator
 
 DEFAULT_SPACINGS_M = (0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04)
@@ -60,12 +61,8 @@ def grid_study(params, spacings=DEFAULT_SPACINGS_M, threshold_N: float = 0.1, pr
 
 def plot_grid_study(result: dict, path) -> None:
     """Fig. 8 style: the largest deviation and the vertex count against the spacing."""
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from hapticsim.diagrams.files import write_atomically
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     mm = 1000 * np.asarray(result["spacing_m"])
@@ -81,5 +78,4 @@ def plot_grid_study(result: dict, path) -> None:
     ax.grid(True, alpha=0.3)
     fig.legend(loc="upper center", fontsize=8)
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    plt.close(fig)
+    save_png(fig, path)

@@ -49,6 +49,7 @@ from scipy.optimize import minimize
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.evaluation.clamped_handle import CLAMPED_SCENARIO, clamped_scenario, parse_axis
 from hapticsim.diagrams.evaluation.workspace import sample_reachable_configurations
+from hapticsim.diagrams.figures import pyplot, save_png
 from hapticsim.diagrams.five_link.parameters import FiveLinkParameters
 
 DIRECTIONS = {
@@ -322,12 +323,8 @@ def plot_force_sweep(sweeps: Sequence[ForceSweep], path) -> None:
     Dashed: the static saturation limit max_force_along() in the commanded sense(s); dotted: the
     static prediction static_output_force(); thin grey: measured = commanded.
     """
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from hapticsim.diagrams.files import write_atomically
 
     sweeps = list(sweeps)
     if not sweeps:
@@ -354,5 +351,4 @@ def plot_force_sweep(sweeps: Sequence[ForceSweep], path) -> None:
         ax.legend(fontsize=8, loc="best")
     fig.suptitle(f"Maximum continuous force (current saturation at {sweeps[0].max_current_A:g} A)")
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    plt.close(fig)
+    save_png(fig, path)

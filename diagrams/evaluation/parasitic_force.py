@@ -45,6 +45,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from hapticsim.diagrams.figures import pyplot, save_png
 from hapticsim.diagrams.test_beds import LinearStage
 
 PEAK_GRACE_S = 0.05  # s, the peak window runs this long past the end of the acceleration
@@ -268,23 +269,13 @@ def run_parasitic_force(
     return result
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_parasitic_force(logs_by_case: dict, path):
     """Like Fig. 10: one panel per case of the sensor's F_x (N) over time, the acceleration phase and
     the tail shaded, each panel titled with its peak, tail and ringing. Written atomically as PNG."""
-    from hapticsim.diagrams.files import write_atomically
 
     if not logs_by_case:
         raise ValueError("plot_parasitic_force needs at least one case's log")
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(len(logs_by_case), 1, figsize=(8, 2.6 * len(logs_by_case)), sharex=True,
                              sharey=True, squeeze=False)
     for ax, (case, log) in zip(axes[:, 0], logs_by_case.items()):
@@ -303,23 +294,19 @@ def plot_parasitic_force(logs_by_case: dict, path):
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle("Parasitic force: the linear stage drags the handle along x, zero force commanded", fontsize=10)
     fig.tight_layout()
-    try:
-        write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    finally:
-        plt.close(fig)
+    save_png(fig, path)
     return path
 
 
 def plot_cutoff_sweep(sweep: dict, path):
     """Ringing (N, RMS) against the derivative filter cutoff (Hz), log axes; `sweep` is the result's
     "cutoff_sweep" (or the whole result). Written atomically as PNG."""
-    from hapticsim.diagrams.files import write_atomically
 
     sweep = sweep.get("cutoff_sweep", sweep)
     pairs = [(f, r) for f, r in zip(sweep["cutoff_Hz"], sweep["ringing_N"]) if r is not None]
     if not pairs:
         raise ValueError("the sweep has no ringing values to plot")
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     from matplotlib.ticker import NullFormatter, ScalarFormatter
 
@@ -332,8 +319,5 @@ def plot_cutoff_sweep(sweep: dict, path):
     ax.set_title("Ringing of the tail against the derivative filter cutoff", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    try:
-        write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    finally:
-        plt.close(fig)
+    save_png(fig, path)
     return path

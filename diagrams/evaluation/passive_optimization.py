@@ -51,6 +51,7 @@ from hapticsim.diagrams.delta.passive import (
 from hapticsim.diagrams.delta.statics import balancing_force_from_q
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.evaluation.workspace import sample_reachable_configurations
+from hapticsim.diagrams.figures import pyplot, save_png
 from hapticsim.diagrams.five_link import analytic
 from hapticsim.diagrams.five_link.parameters import FiveLinkParameters
 
@@ -271,20 +272,10 @@ def optimize_five_link_counterbalances(
 # ----------------------------------------------------------------------------------------------- plots
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_pareto(result: dict, path) -> None:
     """A PNG like the paper's Fig. 5: the Pareto front (weight objective against global maximum torque)."""
-    from hapticsim.diagrams.files import write_atomically
 
-    plt = _pyplot()
+    plt = pyplot()
     pareto, chosen = result["pareto"], result["chosen"]
     if result.get("device") == "five-link":
         key, label = "counterbalance_kg", "total counterbalance mass M_BC + M_BD (kg)"
@@ -303,16 +294,14 @@ def plot_pareto(result: dict, path) -> None:
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def plot_delta_comparison(params: DeltaParameters, grid: WorkspaceGrid, design, path) -> None:
     """A PNG like the paper's Fig. 6: at every grid vertex, against its z, the z force the motors must supply
     and the maximum |M_a| over the four motors, without compensation and with the passive design (or f_n, N)."""
-    from hapticsim.diagrams.files import write_atomically
 
-    plt = _pyplot()
+    plt = pyplot()
     f_n = float(design.f_n if isinstance(design, PassiveDesign) else design)
     Fz = balancing_force_from_q(params, grid.q)[:, 2]
     z_cm = 100.0 * grid.points[:, 2]
@@ -331,5 +320,4 @@ def plot_delta_comparison(params: DeltaParameters, grid: WorkspaceGrid, design, 
         ax.legend(markerscale=3)
     fig.suptitle(f"Delta device, {grid.count} vertices at {1e3 * grid.spacing_m:.0f} mm: none against passive")
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    plt.close(fig)
+    save_png(fig, path)

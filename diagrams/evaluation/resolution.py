@@ -49,6 +49,7 @@ import numpy as np
 
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.evaluation.clamped_handle import CLAMPED_SCENARIO, clamped_scenario, parse_axis
+from hapticsim.diagrams.figures import pyplot, save_png
 from hapticsim.diagrams.five_link.parameters import FiveLinkParameters
 
 DEFAULT_NOISE_FLOOR_N = 1e-5  # N, see the module docstring
@@ -296,12 +297,8 @@ def plot_staircase(stair: Staircase, path, *, predicted_N: float | None = None) 
     Top: the desired and sensed force along the axis over the run (after the settling). Bottom: the
     measured level against the commanded one; with predicted_N, the command resolution is marked.
     """
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from hapticsim.diagrams.files import write_atomically
 
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7))
     shown = stair.time_s >= stair.settle_s * 0.5
@@ -327,5 +324,4 @@ def plot_staircase(stair: Staircase, path, *, predicted_N: float | None = None) 
     bottom.grid(True, alpha=0.3)
     bottom.legend(fontsize=8)
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    plt.close(fig)
+    save_png(fig, path)

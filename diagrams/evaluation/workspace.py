@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.figures import pyplot, save_png
 from hapticsim.diagrams.five_link import analytic
 from hapticsim.diagrams.five_link.parameters import FiveLinkParameters
 
@@ -279,12 +280,8 @@ def plot_workspace(result: WorkspaceResult, path, *, max_points: int = 20_000) -
     Each panel's title gives the extents along its two axes; at most `max_points` points are drawn
     (an even subsample), which keeps the file small without changing the outline.
     """
-    import matplotlib
+    plt = pyplot()
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from hapticsim.diagrams.files import write_atomically
 
     points = np.asarray(result.points)
     if points.shape[0] > max_points:
@@ -306,5 +303,4 @@ def plot_workspace(result: WorkspaceResult, path, *, max_points: int = 20_000) -
         f"(1/cond(J) >= {result.singularity_margin:g})"
     )
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    plt.close(fig)
+    save_png(fig, path)
