@@ -159,18 +159,48 @@ def cmd_calibrate(args) -> int:
 
     if not args.spacing > 0:
         raise UserInputError(f"--spacing must be positive (got {args.spacing} m)")
-    if args.method == "procedure":
-        raise UserInputError("the procedure calibration (simulated move-hold-record) is not implemented yet; "
-                             "use --method model")
+    if args.passive == "on" and args.device != "delta":
+        raise UserInputError("--passive on is the delta device's counterweight mechanism")
     params = _device_parameters(args.device, args.params)
-    progress = Progress()
-    progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
-    calibrate = calibrate_delta_by_model if args.device == "delta" else calibrate_five_link_by_model
-    grid = calibrate(params, args.spacing)
     out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
-    grid.save(out)
+    progress = Progress()
+    if args.method == "model":
+        if args.resume or args.workers != 1 or args.passive == "on":
+            raise UserInputError("--resume, --workers and --passive are options of --method procedure")
+        progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
+        calibrate = calibrate_delta_by_model if args.device == "delta" else calibrate_five_link_by_model
+        grid = calibrate(params, args.spacing)
+        grid.save(out)
+    else:
+        grid = _calibrate_by_procedure(args, params, out, progress)
     progress(f"{grid.valid_count} valid vertices of {int(np.prod(grid.shape))}; wrote {out}")
     return _emit(_grid_info(grid) | {"file": str(out)}, None)
+
+
+def _calibrate_by_procedure(args, params, out, progress):
+    from tqdm import tqdm
+
+    from hapticsim.diagrams.calibration.procedure import ProcedureSettings, calibrate_by_procedure
+
+    settings = ProcedureSettings(move_s=args.move_s, hold_s=args.hold_s, average_s=args.average_s)
+    progress(f"procedure calibration of the {args.device} device at {1000 * args.spacing:g} mm "
+             f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {args.workers} worker(s)) ...")
+    with tqdm(unit="vertex", desc="calibrate", file=sys.stderr, smoothing=0.05, dynamic_ncols=True) as bar:
+        def advance(done, total):
+            bar.total = total
+            if bar.n == 0 and done:  # a resumed run: the finished vertices are not this run's rate
+                bar.initial = done
+            bar.update(done - bar.n)
+
+        try:
+            return calibrate_by_procedure(args.device, params, args.spacing, out, settings=settings,
+                                          passive=args.passive == "on", resume=args.resume, workers=args.workers,
+                                          progress=advance)
+        except KeyboardInterrupt:
+            bar.close()
+            print(f"hapticsim: interrupted; the finished vertices are saved in {out}: rerun with --resume to "
+                  "continue", file=sys.stderr)
+            raise
 
 
 def _grid_info(grid) -> dict:
@@ -333,9 +363,19 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("device", choices=DEVICES)
     calibrate.add_argument("--spacing", type=float, default=0.02, help="grid spacing in m (default 0.02)")
     calibrate.add_argument("--method", choices=("model", "procedure"), default="model",
-                           help="model: a static solve per vertex (the procedure method is not implemented yet)")
+                           help="model: a static solve per vertex; procedure: drive the simulated device to "
+                           "each vertex, hold it and record the motor torques (default: model)")
     calibrate.add_argument("--params", help="YAML parameter file overriding the defaults")
     calibrate.add_argument("--out", help="grid file to write (default: out/DEVICE-grid-Dmm.npz)")
+    calibrate.add_argument("--passive", choices=("on", "off"), default="off",
+                           help="procedure, delta: with the counterweight mechanism fitted (default off)")
+    calibrate.add_argument("--resume", action="store_true",
+                           help="procedure: continue the interrupted calibration in --out")
+    calibrate.add_argument("--workers", type=int, default=1, help="procedure: worker processes (default 1)")
+    calibrate.add_argument("--move-s", type=float, default=2.0, help="procedure: move to a vertex, s (default 2)")
+    calibrate.add_argument("--hold-s", type=float, default=1.0, help="procedure: hold at a vertex, s (default 1)")
+    calibrate.add_argument("--average-s", type=float, default=0.5,
+                           help="procedure: average the end of the hold over this long, s (default 0.5)")
     calibrate.set_defaults(run=cmd_calibrate)
 
     grid = commands.add_parser("grid", help="read a calibration grid file")

@@ -29,9 +29,13 @@ class DeviceBinding:
     true_motor_angles: Callable  # (plant, elements, q) -> motor angles
     true_handle_position: Callable  # (elements, model, q, motor angles) -> handle position (m)
     measured_handle_position: Callable  # (model, encoder angles) -> handle position (m)
+    force_map: Callable  # (model, encoder angles) -> (n, 3): the motor torques that make the handle push with F
+    # (parameters, handle position (m)) -> the configuration in the device's own terms, or None out of reach
+    configuration_at: Callable
 
 
 def _five_link() -> DeviceBinding:
+    from hapticsim.diagrams.evaluation.workspace import five_link_inverse_kinematics_batch
     from hapticsim.diagrams.five_link.controller import make_five_link_controller
     from hapticsim.diagrams.five_link.model import FiveLinkModel
     from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
@@ -43,6 +47,10 @@ def _five_link() -> DeviceBinding:
             raise UserInputError("passive_compensation is the delta device's counterweight mechanism; the "
                                  "five-link device's counterbalances are in its parameters (M_BC, M_BD)")
         return FiveLinkModel(params)
+
+    def five_link_configuration_at(params, p):
+        theta, ok = five_link_inverse_kinematics_batch(params, np.asarray(p, dtype=float)[None])
+        return theta[0] if ok[0] else None
 
     def initial(params, model, scenario):
         if scenario.initial_position:
@@ -65,6 +73,8 @@ def _five_link() -> DeviceBinding:
         true_motor_angles=actuated_angles,
         true_handle_position=lambda elements, model, q, motors: model.handle_position(motors),
         measured_handle_position=lambda model, motors: model.handle_position(motors),
+        force_map=lambda model, motors: model.jacobian(motors).T,
+        configuration_at=five_link_configuration_at,
     )
 
 
@@ -101,6 +111,9 @@ def _delta() -> DeviceBinding:
         true_motor_angles=lambda plant, elements, q: actuated_angles(elements, q),
         true_handle_position=lambda elements, model, q, motors: platform_position(elements, q),
         measured_handle_position=lambda model, motors: model.platform_position(motors),
+        force_map=lambda model, motors: model.force_to_torque(motors),
+        configuration_at=lambda params, p: (np.asarray(p, dtype=float)
+                                            if kinematics.inverse_kinematics(params, p) is not None else None),
     )
 
 

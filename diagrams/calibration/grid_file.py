@@ -33,9 +33,14 @@ FORMAT = "hapticsim-calibration-grid"
 VERSION = 1
 
 
-def parameter_fingerprint(params) -> str:
-    """16 hex digits identifying a parameter set (its fields, canonically serialized)."""
-    text = json.dumps(dataclasses.asdict(params), sort_keys=True)
+def parameter_fingerprint(params, *, passive: bool = False) -> str:
+    """16 hex digits identifying a device: its parameter set (fields, canonically serialized) and, for the
+    delta device, whether its counterweight mechanism is fitted (passive: a grid calibrated with it holds
+    the residual gravity only)."""
+    fields = dataclasses.asdict(params)
+    if passive:
+        fields["passive_compensation"] = True
+    text = json.dumps(fields, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

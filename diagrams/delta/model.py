@@ -27,12 +27,15 @@ class DeltaModel:
         self.params = params
         self._R = [kinematics.chain_rotation(params, c) for c in (1, 2)]
         self._base = [kinematics.chain_mount(params, c) - kinematics.chain_offset(params, c) for c in (1, 2)]
-        self._gamma = np.zeros(2)  # warm start
-        self._key = None
+        self.reset()  # the warm start
         self._max_gap, self._max_iterations = max_gap_m, max_iterations
         self._platform_weight = statics.platform_weight(params) - np.array([0.0, 0.0, passive_force_N])
         K, G = params.motor_constants()
         self.torque_constant, self.gear_ratio = K, G
+
+    def reset(self) -> None:
+        """Forgets the warm start, so that what follows does not depend on what came before."""
+        self._gamma, self._key = np.zeros(2), None
 
     def _platform_from_chain(self, i, a, b, g):
         """The platform point chain i implies, and its derivative in gamma_i (both m, (3,))."""
