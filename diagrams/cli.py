@@ -238,17 +238,15 @@ def cmd_grid(args) -> int:
 def cmd_grid_study(args) -> int:
     from pathlib import Path
 
-    from hapticsim.diagrams.evaluation.grid_study import DEFAULT_SPACINGS_M, grid_study, plot_grid_study
+    from hapticsim.diagrams.evaluation.grid_study import default_spacings, grid_study, plot_grid_study
     from hapticsim.diagrams.report import Progress
 
-    if args.device != "delta":
-        raise UserInputError("the grid-spacing study is implemented for the delta device only so far")
     params = _device_parameters(args.device, args.params)
-    spacings = DEFAULT_SPACINGS_M if args.spacings is None else tuple(
+    spacings = default_spacings(args.device) if args.spacings is None else tuple(
         _floats(args.spacings, len(args.spacings.split(",")), "--spacings"))
     if min(spacings) <= 0:
         raise UserInputError(f"--spacings must be positive (got {list(spacings)})")
-    result = grid_study(params, spacings, progress=Progress())
+    result = grid_study(params, spacings, progress=Progress(), device=args.device)
     figure = Path(args.out or "out/grid-study") / "grid_study.png"
     plot_grid_study(result, figure)
     result["figure"] = str(figure)
@@ -388,7 +386,8 @@ def build_parser() -> argparse.ArgumentParser:
     study = commands.add_parser("grid-study", help="largest interpolation error against grid spacing (Fig. 8)")
     study.add_argument("device", choices=DEVICES)
     study.add_argument("--params", help="YAML parameter file overriding the defaults")
-    study.add_argument("--spacings", help="comma-separated spacings in m (default 0.005 to 0.04)")
+    study.add_argument("--spacings", help="comma-separated spacings in m (default 0.005 to 0.04 for the delta, "
+                       "0.01 to 0.06 for the five-link device)")
     study.add_argument("--json", help="also write the results here")
     study.add_argument("--out", help="directory for the figure (default: out/grid-study)")
     study.set_defaults(run=cmd_grid_study)
