@@ -159,6 +159,8 @@ def cmd_calibrate(args) -> int:
 
     if not args.spacing > 0:
         raise UserInputError(f"--spacing must be positive (got {args.spacing} m)")
+    if args.workers < 1:
+        raise UserInputError(f"--workers must be at least 1 (got {args.workers})")
     if args.passive == "on" and args.device != "delta":
         raise UserInputError("--passive on is the delta device's counterweight mechanism")
     params = _device_parameters(args.device, args.params)

@@ -21,6 +21,7 @@ from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
 from hapticsim.systems.dynamics_compensator import DynamicsCompensator
 from hapticsim.systems.filtered_derivative import FilteredDerivative
 from hapticsim.systems.force_rendering import ForceRendering
+from hapticsim.systems.grid_compensator import GridCompensator
 from hapticsim.systems.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
 
 DESIRED_FORCE = "desired_force"
@@ -39,11 +40,13 @@ def make_force_controller(
     reflected_inertia,
     torque_constant,
     gear_ratio,
+    grid_gravity: GridCompensator | None = None,
 ) -> Diagram:
     """Inputs encoder_angle (n, rad), desired_force (3, N, base frame); outputs motor_current (n, A), fault.
 
     A model callable may be None when its term is off; asking for a term the model cannot give is a
-    ValueError naming it.
+    ValueError naming it. grid_gravity, if given, compensates gravity in place of gravity_torque (the
+    calibration-based compensation); it needs config.gravity on.
     """
     config.validate()
     for term, on, function in (("gravity", config.gravity, gravity_torque), ("inertia", config.inertia, mass_matrix),
@@ -59,12 +62,14 @@ def make_force_controller(
         "dynamics_compensator",
         DynamicsCompensator(
             gravity_torque, mass_matrix, coriolis, n,
-            gravity=config.gravity, inertia=config.inertia, coriolis_term=config.coriolis,
+            gravity=config.gravity and grid_gravity is None, inertia=config.inertia, coriolis_term=config.coriolis,
             friction=config.friction_estimate if config.friction else None,
             reflected_inertia=np.asarray(reflected_inertia, dtype=float),
         ),
     )
-    total = builder.AddNamedSystem("torque_sum", Adder(2, n))
+    if grid_gravity is not None and not config.gravity:
+        raise ValueError("a gravity grid needs controller.gravity on")
+    total = builder.AddNamedSystem("torque_sum", Adder(2 if grid_gravity is None else 3, n))
     stage = builder.AddNamedSystem(
         "motor_current_stage",
         MotorCurrentStage(
@@ -83,6 +88,10 @@ def make_force_controller(
     builder.Connect(derivative.GetOutputPort("joint_acceleration"), compensator.GetInputPort("joint_acceleration"))
     builder.Connect(rendering.GetOutputPort("joint_torque"), total.get_input_port(0))
     builder.Connect(compensator.GetOutputPort("compensation_torque"), total.get_input_port(1))
+    if grid_gravity is not None:
+        builder.AddNamedSystem("grid_gravity_compensator", grid_gravity)
+        builder.ConnectInput(ENCODER_ANGLE, grid_gravity.get_input_port())
+        builder.Connect(grid_gravity.get_output_port(), total.get_input_port(2))
     builder.Connect(total.get_output_port(), stage.GetInputPort("joint_torque"))
     builder.ExportOutput(stage.GetOutputPort("motor_current"), MOTOR_CURRENT)
     builder.ExportOutput(stage.GetOutputPort("fault"), FAULT)

@@ -16,6 +16,11 @@ class ControllerConfig:
     period: float = 1e-3  # s, control period (the paper's DSP runs at 1 ms)
     derivative_cutoff_hz: float = 30.0  # Hz, low-pass cutoff on theta_dot and theta_ddot
     gravity: bool = True  # compensate N(theta)
+    # With gravity on: "" compensates it from the device's model; a path to a calibration grid file
+    # (hapticsim calibrate) compensates it from the calibrated forces, interpolated at the handle's
+    # position (the delta paper's Section 4). The grid must be of this device and parameter set.
+    gravity_grid: str = ""
+    grid_outside: str = "clamp"  # where the grid has no value: "clamp" (nearest valid cell) or "model"
     inertia: bool = False  # compensate (M(theta) + reflected rotor inertia) theta_ddot
     coriolis: bool = False  # compensate C(theta, theta_dot) theta_dot (off in the paper)
     friction: bool = False  # compensate the friction estimate below
@@ -35,5 +40,7 @@ class ControllerConfig:
             raise ValueError(f"{name}.max_current must be positive (got {self.max_current} A)")
         if not 1 <= self.dac_bits <= 24:
             raise ValueError(f"{name}.dac_bits must be between 1 and 24 (got {self.dac_bits})")
+        if self.grid_outside not in ("clamp", "model"):
+            raise ValueError(f"{name}.grid_outside must be clamp or model (got {self.grid_outside!r})")
         self.friction_estimate.validate(f"{name}.friction_estimate")
         return self

@@ -85,9 +85,12 @@ def test_grid_cli_info_and_query(tmp_path):
     # Interpolated, not exact: within a few per cent of the statics at a point between vertices.
     exact = statics.gravity_balance(load_delta_parameters(), np.array(home)).F_e
     assert np.linalg.norm(np.subtract(answer["force_N"], exact)) < 0.05 * np.linalg.norm(exact)
-    result = subprocess.run(["hapticsim", "calibrate", "delta", "--method", "procedure"], capture_output=True,
-                            text=True, timeout=60)
-    assert result.returncode == 2 and "not implemented" in result.stderr
+    for flags, message in ((["--method", "procedure", "--workers", "0"], "workers"),
+                           (["--method", "model", "--resume"], "options of --method procedure"),
+                           (["--spacing", "-0.02"], "--spacing")):
+        result = subprocess.run(["hapticsim", "calibrate", "delta", *flags, "--out", str(tmp_path / "x.npz")],
+                                capture_output=True, text=True, timeout=60)
+        assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
 def test_grid_study_error_shrinks_with_the_spacing_and_picks_the_coarsest_passing_one(tmp_path):

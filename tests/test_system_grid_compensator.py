@@ -38,3 +38,22 @@ def test_outside_the_grid_the_fallback_answers_under_policy_none():
     system, context = build(policy="none", fallback=lambda theta: np.array([9.0, 9.0]))
     system.get_input_port().FixValue(context, [2.5, 0.0])  # handle at negative x: outside
     np.testing.assert_allclose(system.get_output_port().Eval(context), [9.0, 9.0])
+
+
+def test_a_grid_of_forces_is_mapped_to_the_motors_at_the_actual_configuration():
+    """With force_to_torque the grid holds handle forces: the output is T(theta) F(p), exactly at a vertex
+    and for an affine force field anywhere in a cell."""
+    shape = (3, 3, 3)
+    idx = np.stack(np.meshgrid(*[np.arange(n) for n in shape], indexing="ij"), axis=-1)
+    points = 0.1 * idx
+    A, b = np.array([[1.0, 2.0, 0.0], [0.0, -1.0, 3.0], [0.5, 0.0, 1.0]]), np.array([0.1, -0.2, 9.0])
+    forces = points @ A.T + b
+    interpolator = GridInterpolator(np.zeros(3), 0.1, forces, np.ones(shape, bool))
+    T = lambda theta: np.array([[1.0, 0.0, 2.0], [0.0, 3.0, 0.0], [1.0, 1.0, 1.0], [0.0, 0.0, -1.0]]) * theta[0]
+    compensator = GridCompensator(interpolator, position_of=lambda theta: theta[1:], num_joints=4,
+                                  force_to_torque=lambda theta: T(theta))
+    context = compensator.CreateDefaultContext()
+    for theta in (np.array([1.0, 0.1, 0.2, 0.0]), np.array([2.0, 0.137, 0.05, 0.171])):
+        compensator.get_input_port().FixValue(context, theta)
+        expected = T(theta) @ (A @ theta[1:] + b)
+        np.testing.assert_allclose(compensator.get_output_port().Eval(context), expected, rtol=1e-12)

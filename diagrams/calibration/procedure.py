@@ -240,14 +240,25 @@ def approach_start(candidates: np.ndarray, index) -> np.ndarray:
     return np.asarray(index)
 
 
-def _settings_record(settings: ProcedureSettings, spacing: float, passive: bool) -> dict:
-    return {**dataclasses.asdict(settings), "spacing_m": spacing, "passive_compensation": passive}
+def _settings_record(settings: ProcedureSettings, spacing: float, passive: bool, region) -> dict:
+    record = {**dataclasses.asdict(settings), "spacing_m": spacing, "passive_compensation": passive}
+    if region is not None:
+        record["region_m"] = np.asarray(region, dtype=float).tolist()
+    return record
+
+
+def _in_region(layout: CalibrationGrid, region) -> np.ndarray:
+    if region is None:
+        return np.ones(layout.shape, bool)
+    low, high = np.asarray(region, dtype=float)
+    points = layout.vertex_positions()
+    return np.all((points >= low - 1e-9) & (points <= high + 1e-9), axis=-1)
 
 
 def calibrate_by_procedure(device: str, params, spacing: float, out, *, settings: ProcedureSettings | None = None,
                            passive: bool = False, resume: bool = False, workers: int = 1,
                            executor: Executor | None = None, progress=None, checkpoint_interval_s: float = 5.0,
-                           max_vertices: int | None = None) -> CalibrationGrid:
+                           max_vertices: int | None = None, region=None) -> CalibrationGrid:
     """Calibrates every candidate vertex, checkpointing to `out` as it goes; returns the finished grid.
 
     resume: continue the calibration in `out` (same device, parameters, spacing and settings), running
@@ -256,15 +267,19 @@ def calibrate_by_procedure(device: str, params, spacing: float, out, *, settings
         concurrent.futures.Executor instead (its tasks are picklable ChunkJobs for calibrate_chunk).
     progress: called as progress(done, total) after every finished chunk.
     max_vertices: stop (with a checkpoint) after this many vertices of this run: a deliberate interruption.
+    region: (low (3,), high (3,)) m, calibrate only the candidates inside this box (the others stay
+        invalid): the part of the workspace an experiment uses.
     An interruption (Ctrl-C) saves the finished vertices before it propagates.
     """
     settings = (settings or ProcedureSettings()).validate()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise UserInputError(f"workers must be a positive integer, got {workers!r}")
     fingerprint = parameter_fingerprint(params, passive=passive)
-    record = _settings_record(settings, spacing, passive)
+    record = _settings_record(settings, spacing, passive, region)
     layout = model_layout(device, params, spacing)
-    candidates = layout.valid
+    candidates = layout.valid & _in_region(layout, region)
+    if not candidates.any():
+        raise UserInputError(f"no reachable vertex of the {spacing} m grid lies in the region {np.asarray(region).tolist()}")
     if resume:
         grid = load_grid(out, device=device, fingerprint=fingerprint)
         if grid.method != "procedure" or grid.settings != record:

@@ -25,6 +25,7 @@ class DeltaModel:
         """passive_force_N: the counterweight mechanism's constant upward force on the platform, which the
         motors then need not supply (0: no mechanism)."""
         self.params = params
+        self.passive_force_N = float(passive_force_N)
         self._R = [kinematics.chain_rotation(params, c) for c in (1, 2)]
         self._base = [kinematics.chain_mount(params, c) - kinematics.chain_offset(params, c) for c in (1, 2)]
         self.reset()  # the warm start

@@ -135,8 +135,13 @@ def grid_study(params, spacings=None, threshold_N: float = 0.1, progress=None, *
             deviation = rows[-1]["max_deviation_N"]
             progress(f"{1000 * spacing:.0f} mm: {rows[-1]['vertices']} vertices, max deviation "
                      + ("none (no cube with 8 valid corners)" if deviation is None else f"{deviation:.4f} N"))
-    passing = [r for r in rows if r["max_deviation_N"] is not None and r["max_deviation_N"] < threshold_N]
-    chosen = max(passing, key=lambda r: r["spacing_m"]) if passing else None
+    # The coarsest spacing that passes with every finer one passing too: a lucky coarse grid (few full
+    # cubes, few samples) beyond a failing finer one is not chosen.
+    chosen = None
+    for row in sorted(rows, key=lambda r: r["spacing_m"]):
+        if row["max_deviation_N"] is None or not row["max_deviation_N"] < threshold_N:
+            break
+        chosen = row
     result = {"device": device} if isinstance(device, str) else {}
     result.update({
         "spacing_m": [r["spacing_m"] for r in rows],

@@ -3,6 +3,7 @@ T = J(theta)^T and the five-link model's N, M and C theta_dot."""
 
 from pydrake.systems.framework import Diagram
 
+from hapticsim.diagrams.calibration.compensation import grid_gravity_compensator
 from hapticsim.diagrams.controller import DESIRED_FORCE, FAULT, make_force_controller
 from hapticsim.diagrams.controller_config import ControllerConfig
 from hapticsim.diagrams.five_link.model import FiveLinkModel
@@ -16,9 +17,13 @@ def make_five_link_controller(
 ) -> Diagram:
     """Inputs encoder_angle (3, rad), desired_force (3, N, base frame); outputs motor_current (3, A), fault."""
     model = model or FiveLinkModel(params)
+    grid = grid_gravity_compensator(config, "five-link", params, passive=False, num_motors=3,
+                                    position_of=model.handle_position, force_to_torque=lambda theta: model.jacobian(theta).T,
+                                    model_gravity=model.gravity_torque)
     return make_force_controller(
         "five_link_controller", config, num_motors=3,
         force_to_torque=lambda theta: model.jacobian(theta).T,
         gravity_torque=model.gravity_torque, mass_matrix=model.mass_matrix, coriolis=model.coriolis,
         reflected_inertia=model.rotor_inertia_reflected(), torque_constant=params.K, gear_ratio=params.G,
+        grid_gravity=grid,
     )
