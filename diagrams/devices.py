@@ -105,7 +105,7 @@ def _delta() -> DeviceBinding:
         initial_motor_angles=lambda params, p: kinematics.inverse_kinematics(params, p)[:, :2].ravel(),
         handle_start=lambda model, p: np.asarray(p, dtype=float),
         mechanism=lambda params, scenario, time_step, start: delta_mechanism(
-            params, scenario.test_bed, time_step, passive=scenario.passive_compensation),
+            params, scenario.test_bed, time_step, start, passive=scenario.passive_compensation),
         controller=make_delta_controller,
         consistent_positions=consistent_positions,
         true_motor_angles=lambda plant, elements, q: actuated_angles(elements, q),

@@ -269,10 +269,12 @@ def _add_visuals(plant, p, bodies):
     plant.RegisterVisualGeometry(bodies["platform"], RigidTransform(), Box(0.03, 2 * p.l + 0.02, 0.02), "platform", green)
 
 
-def add_delta_plant(builder, params: DeltaParameters, time_step: float = 1e-3, passive: bool = False):
+def add_delta_plant(builder, params: DeltaParameters, time_step: float = 1e-3, passive: bool = False,
+                    before_finalize=None):
     """A finalized discrete SAP plant (with SceneGraph, gravity -g along z) holding the device, loops closed.
 
-    Returns (plant, scene_graph, elements).
+    before_finalize(plant, elements), if given, adds what else the plant holds (a test bed). Returns
+    (plant, scene_graph, elements).
     """
     if not time_step > 0:
         raise ValueError(f"time_step must be positive for a plant with loop constraints (got {time_step})")
@@ -280,5 +282,7 @@ def add_delta_plant(builder, params: DeltaParameters, time_step: float = 1e-3, p
     plant, scene_graph = AddMultibodyPlant(config, builder)
     elements = add_delta(plant, params, passive=passive)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.g])
+    if before_finalize is not None:
+        before_finalize(plant, elements)
     plant.Finalize()
     return plant, scene_graph, elements
