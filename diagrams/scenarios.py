@@ -1,8 +1,8 @@
 """Scenarios: a typed dataclass per run, loaded from YAML; the built-in ones live in builtin_scenarios.yaml.
 
 Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}` or `!DriverStub
-{...}`) and the test bed (`!Free {}`, `!ForceClamp {...}` or `!LinearStage {...}`, fields and units in
-diagrams/test_beds.py). Unknown keys are refused.
+{...}`) and the test bed (`!Free {}`, `!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand
+{...}`, fields and units in diagrams/test_beds.py). Unknown keys are refused.
 """
 
 import copy
@@ -20,7 +20,7 @@ from hapticsim.diagrams.controller_config import ControllerConfig
 from hapticsim.diagrams.devices import DEVICES
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.parameter_files import first_line
-from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, TestBed
+from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, OperatorHand, TestBed
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
@@ -169,4 +169,4 @@ def with_backend(scenario: Scenario, backend: str | None) -> Scenario:
 
 
 __all__ = ["Scenario", "load_scenario", "apply_overrides", "with_backend", "builtin_scenario_names",
-           "ForceClamp", "Free", "LinearStage"]
+           "ForceClamp", "Free", "LinearStage", "OperatorHand"]

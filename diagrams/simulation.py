@@ -21,7 +21,7 @@ from hapticsim.diagrams.devices import DeviceBinding, device_binding
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.evaluation import parasitic_force
 from hapticsim.diagrams.scenarios import Scenario
-from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, LinearStage
+from hapticsim.diagrams.test_beds import SENSOR_TEST_BEDS, ForceClamp, LinearStage, OperatorHand
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
@@ -91,8 +91,9 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
 
     Logged signals: encoder_angle (rad), motor_current (A), desired_force (N), fault; with the
     simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), with a force
-    clamp or a linear stage sensor_force (N, the force the handle exerts on the sensor), and with a
-    linear stage stage_state ([x (m), v (m/s)], the stage's travel from its start).
+    clamp, a linear stage or an operator's hand sensor_force (N, the force the handle exerts on the
+    sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
+    its start), and with an operator's hand hand_position (m, the hand's point).
     """
     device = device_binding(scenario.device)
     try:
@@ -144,6 +145,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
             log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "sensor_force"), "sensor_force")
         if isinstance(scenario.test_bed, LinearStage):
             log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "stage_state"), "stage_state")
+        if isinstance(scenario.test_bed, OperatorHand):
+            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "hand_position"), "hand_position")
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat

@@ -1,16 +1,18 @@
-"""Test beds that hold the simulated handle: nothing (a free handle), a clamp through a force sensor, or
-a linear stage that drags the handle through a universal joint and a force sensor.
+"""Test beds that hold the simulated handle: nothing (a free handle), a clamp through a force sensor, a
+linear stage that drags the handle through a universal joint and a force sensor, or an operator's hand
+that holds the handle through a soft grasp and moves it along a random smooth path.
 
 A test bed is part of the simulated plant (it is physics) and adds an analysis output: what a real
 test bed's instrument would read. The controller never sees it.
 """
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Union
 
 import numpy as np
-from pydrake.common.value import Value
+from pydrake.common.value import AbstractValue, Value
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
@@ -21,7 +23,8 @@ from pydrake.multibody.tree import (
     PrismaticJoint,
     SpatialInertia,
 )
-from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort, ValueProducer
+from scipy.interpolate import CubicSpline
 
 
 @dataclass
@@ -156,10 +159,113 @@ class LinearStage:
         return s * x, s * v, s * a
 
 
-TestBed = Union[Free, ForceClamp, LinearStage]
+PATH_BASE_SEGMENTS = 64  # the hand's path is built over 64 * 2^k segments, as many as the time asked needs
+# Segments built beyond the last one asked for: a waypoint's influence on the spline decays by a factor
+# 2 - sqrt(3) = 0.27 per segment, so after 40 the far end's clamp moves the path by less than 1e-22 of
+# its amplitude, and every build agrees with every longer one to rounding.
+PATH_MARGIN_SEGMENTS = 40
+# Largest excursion of the path over the largest waypoint, per axis: the max-norm of clamped cubic
+# spline interpolation at equally spaced knots (1.549, its Lebesgue constant) bounds it.
+PATH_OVERSHOOT_BOUND = 1.55
+
+
+@dataclass
+class OperatorHand:
+    """An operator's hand holds the handle and moves it along a random smooth path (`!OperatorHand {...}`).
+
+    The grasp is a translational spring-damper (stiffness, damping) between the handle point and the
+    hand's point, with no torque stiffness (the handle may turn in the hand). The hand's point starts at
+    the handle's initial position and holds still there until start_time; from then on it moves through
+    waypoints one every segment_time: waypoint 0 is the start point, the others are drawn uniformly in
+    the box start +- amplitude_m (per axis) from numpy's default_rng(seed), and a C2 cubic spline with
+    zero velocity at its start joins them (`path(t)`: offset from the start and velocity). The same seed
+    gives the same path, whatever duration is simulated. The spline passes through the waypoints, but
+    between them it swings past the box: by at most PATH_OVERSHOOT_BOUND times the amplitude per axis,
+    and over 100 waypoints its largest excursion is typically about 1.25 times the amplitude.
+
+    The hand's force on the handle is F = -k (p - p_start - x_hand(t)) - c (v - v_hand(t)), applied at
+    the handle point. The instrument reads what a force sensor in the hand would: the force the handle
+    exerts on the hand, -F = k (p - p_hand) + c (v - v_hand), in the base frame (ForceClamp's sensor's
+    convention, with the hand's point for its anchor): holding a device that sags it reads the device's
+    weight at the handle, pointing down. It also gives the hand's point, start + x_hand(t).
+
+    Defaults and why. stiffness 300 N/m: a relaxed human grasp, soft next to the clamp's 3e4 N/m; the
+    handle lags the hand by force / k (3 N of the device's inertia or uncompensated weight shows as
+    1 cm), and with the handle's effective mass (0.2 to 0.3 kg for the five-link device, about 0.65 kg
+    for the delta along x) the grasp resonates at 3 to 6 Hz, above the path's content. damping
+    5 N*s/m: a lightly damped grasp (damping ratio about 0.2 to 0.3 for those masses). Both are integrated
+    stably by the explicit 1 ms step (k h^2 / m and c h / m are far below 1). amplitude_m 3 cm per
+    axis: a small exploratory motion, inside what both devices reach from their home positions, the
+    overshoot above included. segment_time 1 s: a slow movement (about 5 cm/s on average, 0.1 m/s at
+    most), whose frequencies (below 1 Hz) stay well under the grasp's resonance, so the handle follows
+    quasi-statically. start_time 0.2 s: the hand holds still while the run's initial transients (the
+    controller's filters, a step of desired force) pass, as the force-display scenarios start their
+    force at 0.2 s. seed 0: a fixed path by default.
+    """
+
+    stiffness: float = 300.0  # N/m, the grasp (a relaxed hand)
+    damping: float = 5.0  # N*s/m, the grasp
+    amplitude_m: list[float] = field(default_factory=lambda: [0.03, 0.03, 0.03])  # m, waypoint box half-widths
+    segment_time: float = 1.0  # s, time between waypoints
+    start_time: float = 0.2  # s, the hand holds still at the start until then
+    seed: int = 0  # seeds the waypoints (numpy default_rng)
+
+    def validate(self):
+        if not (self.stiffness > 0 and self.damping >= 0 and math.isfinite(self.stiffness)
+                and math.isfinite(self.damping)):
+            raise ValueError(
+                f"OperatorHand needs stiffness > 0 and damping >= 0 (got {self.stiffness}, {self.damping})"
+            )
+        if len(self.amplitude_m) != 3 or not all(math.isfinite(a) and a >= 0 for a in self.amplitude_m):
+            raise ValueError(f"OperatorHand.amplitude_m needs 3 values >= 0 in m (got {self.amplitude_m})")
+        if not (self.segment_time > 0 and math.isfinite(self.segment_time)):
+            raise ValueError(f"OperatorHand.segment_time must be positive (got {self.segment_time} s)")
+        if not (self.start_time >= 0 and math.isfinite(self.start_time)):
+            raise ValueError(f"OperatorHand.start_time must not be negative (got {self.start_time} s)")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"OperatorHand.seed must be a whole number >= 0 (got {self.seed})")
+        return self
+
+    def waypoints(self, count: int) -> np.ndarray:
+        """The first `count` waypoints (count, 3), m from the start; waypoint 0 is the start itself.
+
+        Drawn in sequence from the seed, so a longer list begins with a shorter one.
+        """
+        return _hand_waypoints(self.seed, tuple(map(float, self.amplitude_m)), int(count))[:count].copy()
+
+    def path(self, t):
+        """(position (..., 3) m relative to the start, velocity (..., 3) m/s) of the hand at time(s) t (s)."""
+        t = np.asarray(t, dtype=float)
+        tau = np.maximum(t - self.start_time, 0.0) / self.segment_time  # in segments; 0 until start_time
+        needed = math.ceil(float(tau.max(initial=0.0))) + PATH_MARGIN_SEGMENTS
+        segments = PATH_BASE_SEGMENTS * 2 ** max(0, math.ceil(math.log2(needed / PATH_BASE_SEGMENTS)))
+        c = _hand_spline(self.seed, tuple(map(float, self.amplitude_m)), segments).c  # (4, segments, 3)
+        # The spline's cubic pieces, evaluated directly (a scalar call runs once per plant step).
+        k = np.minimum(tau.astype(int), segments - 1)
+        d = (tau - k)[..., None]
+        a3, a2, a1, a0 = c[0, k], c[1, k], c[2, k], c[3, k]
+        position = ((a3 * d + a2) * d + a1) * d + a0
+        velocity = ((3 * a3 * d + 2 * a2) * d + a1) / self.segment_time
+        return position, velocity
+
+
+@functools.lru_cache(maxsize=16)
+def _hand_waypoints(seed: int, amplitude: tuple, count: int) -> np.ndarray:
+    offsets = np.random.default_rng(seed).uniform(-1.0, 1.0, size=(max(count - 1, 0), 3)) * np.asarray(amplitude)
+    return np.vstack([np.zeros((1, 3)), offsets])
+
+
+@functools.lru_cache(maxsize=16)
+def _hand_spline(seed: int, amplitude: tuple, segments: int) -> CubicSpline:
+    """The hand's path in units of segments: waypoint k at tau = k, zero velocity at both ends."""
+    points = _hand_waypoints(seed, amplitude, segments + 1)
+    return CubicSpline(np.arange(segments + 1, dtype=float), points, axis=0, bc_type="clamped")
+
+
+TestBed = Union[Free, ForceClamp, LinearStage, OperatorHand]
 
 # The test beds whose sensor logs `sensor_force` (they need a plant: the SimulatedDevice backend).
-SENSOR_TEST_BEDS = (ForceClamp, LinearStage)
+SENSOR_TEST_BEDS = (ForceClamp, LinearStage, OperatorHand)
 
 
 class HandleForceSensor(LeafSystem):
@@ -267,6 +373,96 @@ class StageDrive(LeafSystem):
         output.set_value([applied])
 
 
+class OperatorHandGrasp(LeafSystem):
+    """The operator's hand: its grasp's force on the handle, and what a sensor in the hand reads.
+
+    .. pydrake_system::
+
+        name: OperatorHandGrasp
+        input_ports:
+        - body_poses
+        - body_spatial_velocities
+        output_ports:
+        - spatial_forces
+        - sensor_force
+        - hand_position
+
+    spatial_forces: one ExternallyAppliedSpatialForce on the handle's body at the handle point,
+    F = -k (p - p_hand) - c (v - v_hand), with p_hand = p_start + x_hand(t) and v_hand the hand's path
+    (OperatorHand.path). The plant applies it explicitly over its step (k h^2 / m << 1 for a grasp).
+    sensor_force (3, N, base frame): -F, the force the handle exerts on the hand. hand_position (3, m,
+    base frame): p_hand.
+
+    Args:
+        hand: the OperatorHand (grasp and path).
+        body_index: index of the body carrying the handle.
+        p_BH: handle point in that body's frame (m).
+        p_start: the hand's start point, the handle's initial position (m, base frame).
+    """
+
+    def __init__(self, hand: OperatorHand, body_index, p_BH, p_start):
+        super().__init__()
+        self._hand = hand
+        self._body_index = body_index  # a BodyIndex, as ExternallyAppliedSpatialForce takes it
+        self._body = int(body_index)
+        self._p_BH = np.asarray(p_BH, dtype=float)
+        self._p_start = np.asarray(p_start, dtype=float)
+        self._k, self._c = float(hand.stiffness), float(hand.damping)
+        self._path_at = (None, None)  # (t, path(t)): the outputs of one instant share it
+        self._poses = self.DeclareAbstractInputPort("body_poses", Value[list[RigidTransform]]([]))
+        self._velocities = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", Value[list[SpatialVelocity]]([])
+        )
+        # F, once per instant for both outputs that need it.
+        self._force = self.DeclareCacheEntry(
+            "hand_force", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(3)), calc=self._calc_hand_force),
+            prerequisites_of_calc={self.time_ticket(), self.all_input_ports_ticket()},
+        )
+        self.DeclareAbstractOutputPort(
+            "spatial_forces", lambda: Value[list[ExternallyAppliedSpatialForce]]([]), self._calc_spatial_forces,
+            prerequisites_of_calc={self._force.ticket()},
+        )
+        self.DeclareVectorOutputPort("sensor_force", 3, self._calc_sensor_force,
+                                     prerequisites_of_calc={self._force.ticket()})
+        self.DeclareVectorOutputPort("hand_position", 3, self._calc_hand_position,
+                                     prerequisites_of_calc={self.time_ticket()})
+
+    def _path(self, t: float):
+        # A function of time alone, so remembering the last instant's is exact.
+        if self._path_at[0] != t:
+            self._path_at = (t, self._hand.path(t))
+        return self._path_at[1]
+
+    def _calc_hand_force(self, context, value):
+        """F (N, base frame): the hand's force on the handle."""
+        X_WB, V_WB = self._poses.Eval(context)[self._body], self._velocities.Eval(context)[self._body]
+        r = X_WB.rotation().multiply(self._p_BH)  # body origin to handle point, base frame
+        w = V_WB.rotational()
+        # v = v_Bo + w x r, written out: np.cross costs more than the rest of the step's work here.
+        p = X_WB.translation() + r
+        v = V_WB.translational() + np.array([w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2],
+                                             w[0] * r[1] - w[1] * r[0]])
+        x_hand, v_hand = self._path(context.get_time())
+        value.set_value(-self._k * (p - self._p_start - x_hand) - self._c * (v - v_hand))
+
+    def hand_force(self, context) -> np.ndarray:
+        """F (N, base frame): the hand's force on the handle."""
+        return self._force.Eval(context)
+
+    def _calc_spatial_forces(self, context, output):
+        applied = ExternallyAppliedSpatialForce()
+        applied.body_index = self._body_index
+        applied.p_BoBq_B = self._p_BH
+        applied.F_Bq_W = SpatialForce(np.zeros(3), self.hand_force(context))
+        output.set_value([applied])
+
+    def _calc_sensor_force(self, context, output):
+        output.SetFromVector(-self.hand_force(context))
+
+    def _calc_hand_position(self, context, output):
+        output.SetFromVector(self._p_start + self._path(context.get_time())[0])
+
+
 STAGE_MODEL = "linear_stage"  # model instance of the stage
 STAGE_BODY = "stage_carriage"
 STAGE_JOINT = "stage_x"  # prismatic, along world x; its position is the stage's travel from its start
@@ -300,6 +496,9 @@ def add_test_bed_physics(plant: MultibodyPlant, test_bed: TestBed, handle: Frame
             LinearBushingRollPitchYaw(carriage.body_frame(), handle, [0, 0, 0], [0, 0, 0], [k, k, k], [c, c, c])
         )
         return carriage.body_frame()
+    if isinstance(test_bed, OperatorHand):
+        test_bed.validate()  # no bodies: the hand's force is applied through the plant's input
+        return None
     raise TypeError(f"unknown test bed {type(test_bed).__name__}")
 
 
@@ -310,7 +509,8 @@ def add_test_bed_instruments(
 
     ForceClamp: sensor_force (3, N). LinearStage: sensor_force (3, N) and stage_state
     ([x (m), v (m/s)] of the stage's travel from its start); its drive takes the plant's applied
-    spatial force input.
+    spatial force input. OperatorHand: sensor_force (3, N) and hand_position (3, m); its grasp takes
+    the plant's applied spatial force input.
     """
     if isinstance(test_bed, ForceClamp):
         sensor = builder.AddNamedSystem(
@@ -338,4 +538,14 @@ def add_test_bed_instruments(
         builder.Connect(stage_state, drive.get_input_port())
         builder.Connect(drive.get_output_port(), plant.get_applied_spatial_force_input_port())
         return {"sensor_force": sensor.get_output_port(), "stage_state": stage_state}
+    if isinstance(test_bed, OperatorHand):
+        grasp = builder.AddNamedSystem(
+            "operator_hand",
+            OperatorHandGrasp(test_bed, handle.body().index(), handle.GetFixedPoseInBodyFrame().translation(), p0),
+        )
+        builder.Connect(plant.get_body_poses_output_port(), grasp.get_input_port(0))
+        builder.Connect(plant.get_body_spatial_velocities_output_port(), grasp.get_input_port(1))
+        builder.Connect(grasp.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+        return {"sensor_force": grasp.GetOutputPort("sensor_force"),
+                "hand_position": grasp.GetOutputPort("hand_position")}
     return {}
