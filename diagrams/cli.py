@@ -277,9 +277,32 @@ def cmd_experiment(args) -> int:
     from hapticsim.diagrams.evaluation.parasitic_force import run_parasitic_force
     from hapticsim.diagrams.report import Progress
 
+    if args.name in ("gravity-compensation", "force-display"):
+        return _delta_experiment(args)
+    if args.grid or args.workers is not None:
+        raise UserInputError("--grid and --workers are options of the delta experiments")
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
                                  progress=Progress())
+    return _emit(result, args.json)
+
+
+def _delta_experiment(args) -> int:
+    from hapticsim.diagrams.evaluation import gravity_compensation as experiments
+    from hapticsim.diagrams.report import Progress
+
+    settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
+    if args.workers is not None:
+        if args.workers < 1:
+            raise UserInputError(f"--workers must be at least 1 (got {args.workers})")
+        settings.workers = args.workers
+    if args.grid:
+        from hapticsim.diagrams.calibration.grid_file import load_grid
+
+        load_grid(args.grid, device="delta")  # a clear error now rather than after the calibrations
+    run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
+           else experiments.force_display_experiment)
+    result = run(args.out or f"out/{args.name}", settings, grid=args.grid, progress=Progress())
     return _emit(result, args.json)
 
 
@@ -337,10 +360,16 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.set_defaults(run=cmd_evaluate)
 
     experiment = commands.add_parser("experiment", help="run one of the papers' experiments")
-    experiment.add_argument("name", choices=("parasitic-force",))
+    experiment.add_argument("name", choices=("parasitic-force", "gravity-compensation", "force-display"),
+                            help="parasitic-force: five-link, Fig. 10 of its paper; gravity-compensation: delta, "
+                            "calibrated torques and an operator's manipulation (Figs. 10, 11); force-display: "
+                            "delta, 6 N with combined compensation (Fig. 12)")
     experiment.add_argument("--json", help="also write the results here")
     experiment.add_argument("--out", help="directory for the figures (default: out/NAME)")
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
+    experiment.add_argument("--grid", help="delta experiments: the passive-fitted calibration grid for the combined "
+                            "compensation (default: calibrate the region the experiment uses)")
+    experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2)")
     experiment.set_defaults(run=cmd_experiment)
 
     report = commands.add_parser("report", help="evaluate the built-in devices and write DIR/index.html")
