@@ -87,6 +87,40 @@ def grid_lookup_us(lookups: int = 20000) -> dict:
             "vertices": int(grid.count)}
 
 
+def calibration_vertices_per_s(workers: int = 2, vertices: int = 8) -> dict:
+    """Procedure calibration throughput at the paper's durations (move 2 s, hold 1 s per vertex).
+
+    per_process: 1 / the median wall time of one vertex in a warm process (no start-up).
+    with_workers: a whole calibration of `vertices` vertices near home through `workers` processes, as a
+    user runs it, start-up of the workers included.
+    """
+    import tempfile
+    from pathlib import Path
+
+    from hapticsim.diagrams.calibration.procedure import ProcedureSettings, VertexCalibrator, calibrate_by_procedure
+    from hapticsim.diagrams.delta.inspection import home_position
+    from hapticsim.diagrams.delta.parameters import load_delta_parameters
+
+    params, settings = load_delta_parameters(), ProcedureSettings()
+    home = home_position(params)
+    calibrator = VertexCalibrator("delta", params, settings)
+    times = []
+    for k in range(3):
+        target = home + [0.02 * k, 0.0, 0.0]
+        start = time.perf_counter()
+        calibrator.calibrate(target + [0.0, 0.0, 0.02], target)
+        times.append(time.perf_counter() - start)
+    region = (home - 0.02, home + [0.02, 0.02, 0.0])  # 3 x 3 x 2 vertices around home, cut to `vertices`
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        grid = calibrate_by_procedure("delta", params, 0.02, Path(tmp) / "bench.npz", settings=settings,
+                                      workers=workers, region=region, max_vertices=vertices)
+        wall = time.perf_counter() - start
+    done = int((grid.done & grid.valid).sum())
+    return {"per_process": 1.0 / statistics.median(times), "with_workers": done / wall, "workers": workers,
+            "vertices": done, "simulated_s_per_vertex": settings.move_s + settings.hold_s}
+
+
 def run_bench(progress=print) -> dict:
     progress("controller tick ...")
     tick = controller_tick_us()
@@ -100,6 +134,10 @@ def run_bench(progress=print) -> dict:
     progress("grid lookup ...")
     lookup = grid_lookup_us()
     progress(f"  median {lookup['median']:.1f} us")
-    return {"controller_tick_us": tick, "five_link_realtime_factor": five_link["median"],
+    progress("procedure calibration (move 2 s, hold 1 s per vertex) ...")
+    calibration = calibration_vertices_per_s()
+    progress(f"  {calibration['per_process']:.2f} vertices/s per process, {calibration['with_workers']:.2f} "
+             f"vertices/s with {calibration['workers']} workers")
+    return {"calibration_vertices_per_s": calibration,"controller_tick_us": tick, "five_link_realtime_factor": five_link["median"],
             "delta_realtime_factor": delta["median"], "grid_lookup_us": lookup,
             "details": {"five_link": five_link, "delta": delta}}

@@ -308,10 +308,12 @@ def _delta_experiment(args) -> int:
 
 def cmd_report(args) -> int:
     from hapticsim.diagrams.evaluation.five_link import EvaluationSettings
+    from hapticsim.diagrams.evaluation.gravity_compensation import ExperimentSettings
     from hapticsim.diagrams.report import build_report
 
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
-    page = build_report(args.out, settings)
+    experiments = ExperimentSettings.quick() if args.quick else ExperimentSettings()
+    page = build_report(args.out, settings, experiment_settings=experiments)
     print(f"report: {page}")
     return 0
 

@@ -85,6 +85,53 @@ def delta_passive_rows(result: dict) -> list[tuple[str, str, str, str]]:
     ]
 
 
+def delta_active_rows(study_delta: dict, study_five_link: dict, gravity: dict, display: dict) -> list:
+    """(quantity, paper, hapticsim, how) for the calibration-based compensation (Section 4, Section 5)."""
+    def chosen(study):
+        if study["chosen_spacing_m"] is None:
+            return "no spacing under 0.1 N"
+        return (f"{1000 * study['chosen_spacing_m']:.0f} mm: {study['chosen_max_deviation_N']:.3f} N, "
+                f"{study['chosen_vertices']} vertices")
+
+    twenty = dict(zip(study_delta["spacing_m"], study_delta["max_deviation_N"]))
+    cases = gravity["cases"]
+    torques = gravity["max_torques"]
+    return [
+        ("Grid spacing for a 0.1 N interpolation error (delta)", "20 mm: 0.097 N, 3023 vertices",
+         chosen(study_delta) + (f" (20 mm: {twenty[0.02]:.3f} N)" if 0.02 in twenty else ""),
+         "model calibration per spacing; largest error at cube centres, face centres and random points"),
+        ("Same, five-link device", "not in the papers", chosen(study_five_link), "same study"),
+        ("Calibrated maximum motor torque, none -> passive", "-45.43 %",
+         f"{gravity['max_torque_reduction_percent']:+.2f} % ({torques['max_torque_Nm']['none']:.3f} -> "
+         f"{torques['max_torque_Nm']['passive']:.3f} N*m; statics on 20 mm: "
+         f"{torques['statics_20mm']['reduction_percent']:+.2f} %)",
+         f"procedure calibration on a {1000 * torques['spacing_m']:.0f} mm grid "
+         f"({torques['vertices']} vertices), counterweight 0.32 kg (f_n = {torques['passive_force_N']:.2f} N)"),
+        ("Operator's required z force, no compensation", "> 8 N", f"{cases['none']['max_z_force_N']:.2f} N",
+         "OperatorHand: random smooth path through a 2000 N/m grasp, largest |F_z| of the hand"),
+        ("Same, passive", "-41.96 %", f"{gravity['passive_reduction_percent']:+.2f} % "
+         f"({cases['passive']['max_z_force_N']:.2f} N)", "counterweight mechanism, motors off"),
+        ("Same, combined (passive + grid)", "-94.98 %, < 0.49 N", f"{gravity['combined_reduction_percent']:+.2f} % "
+         f"({cases['combined']['max_z_force_N']:.2f} N)", "mechanism + procedure-calibrated 20 mm grid"),
+        ("Force display deviation, 6 N along z / x / y", "< 0.6 N",
+         " / ".join(f"{display['max_deviation_N'][a]:.3f}" for a in ("z", "x", "y")) + " N",
+         "platform clamped through a force sensor at home, combined compensation"),
+    ]
+
+
+DELTA_ACTIVE_NOTES = [
+    "The procedure calibration drives the simulated device (delta-hold's friction, 4000-count motor encoders, "
+    "5 A current limit, 12-bit DAC) to each vertex with a handle-space PID, holds it, and averages the commanded "
+    "torques over the end of the hold; every vertex is an independent run, so calibrations run in parallel and "
+    "resume exactly (hapticsim calibrate --method procedure --resume --workers N).",
+    "The combined grid covers the region the operator's path and the force display use (plus one spacing); a "
+    "whole-workspace grid at 20 mm is 3046 vertices, about an hour on two workers at the paper's 2 s + 1 s per "
+    "vertex (hapticsim calibrate delta --method procedure --passive on).",
+    "The counterweight is the prototype's 0.32 kg at leverage 2 (f_n = 1.57 N); our device is heavier than "
+    "the prototype, so its passive share is smaller than the paper's.",
+]
+
+
 def _section(title: str, reference: str, rows, notes, figures: dict[str, str]) -> str:
     table = "\n".join(
         "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>" for row in rows
@@ -127,7 +174,7 @@ five-link</code>, <code>hapticsim params delta</code>); all of them are in <code
 """
 
 
-def build_report(out_dir="out/report", settings=None, progress=None) -> Path:
+def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None) -> Path:
     """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html."""
     from hapticsim.diagrams.delta.grid import workspace_grid
     from hapticsim.diagrams.delta.parameters import load_delta_parameters
@@ -156,6 +203,29 @@ def build_report(out_dir="out/report", settings=None, progress=None) -> Path:
                      "Delta: z force and maximum motor torque, none against passive (Fig. 6)":
                          str(out / "delta_passive.png")}
 
+    from hapticsim.diagrams.evaluation import gravity_compensation
+    from hapticsim.diagrams.evaluation.grid_study import grid_study, plot_grid_study
+    from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+
+    progress("grid-spacing study, delta and five-link ...")
+    # The delta study from 10 mm: 5 mm alone takes most of a minute and is far under the threshold.
+    study_delta = grid_study(delta, (0.01, 0.015, 0.02, 0.025, 0.03, 0.04), device="delta")
+    study_five_link = grid_study(load_five_link_parameters(), device="five-link")
+    plot_grid_study(study_delta, out / "grid_study_delta.png")
+    plot_grid_study(study_five_link, out / "grid_study_five_link.png")
+    experiments = experiment_settings or gravity_compensation.ExperimentSettings()
+    calibration_dir = out / "calibration"
+    gravity = gravity_compensation.gravity_compensation_experiment(calibration_dir, experiments, progress=progress)
+    display = gravity_compensation.force_display_experiment(calibration_dir, experiments, progress=progress)
+    active_figures = {
+        "Grid spacing study, delta (Fig. 8)": str(out / "grid_study_delta.png"),
+        "Grid spacing study, five-link": str(out / "grid_study_five_link.png"),
+        "Calibrated maximum motor torques, none against passive (Fig. 10)": gravity["figures"]["torques"],
+        "Operator's z force along a random path: none, passive, combined (Fig. 11)":
+            gravity["figures"]["manipulation"],
+        "Force display with combined compensation (Fig. 12)": display["figures"]["force_display"],
+    }
+
     def names(figures):
         return {caption: Path(path).name for caption, path in figures.items()}
 
@@ -168,9 +238,14 @@ def build_report(out_dir="out/report", settings=None, progress=None) -> Path:
                   "The mechanism's own mass is not in this statics: the paper has the pantographs balanced by "
                   "their own weight."],
                  names(delta_figures)),
+        _section("Delta-like device: calibration-based gravity compensation", DELTA_PAPER,
+                 delta_active_rows(study_delta, study_five_link, gravity, display), DELTA_ACTIVE_NOTES,
+                 {caption: str(Path(path).relative_to(out)) for caption, path in active_figures.items()}),
     ]
     write_json(out / "report.json", {"evaluation": evaluation, "parasitic_force": parasitic,
-                                     "delta_passive": optimization})
+                                     "delta_passive": optimization,
+                                     "grid_study": {"delta": study_delta, "five-link": study_five_link},
+                                     "gravity_compensation": gravity, "force_display": display})
     page = render_html(sections)
     path = write_atomically(out / "index.html", lambda tmp: tmp.write_text(page))
     progress(f"wrote {path}")

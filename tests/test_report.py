@@ -24,10 +24,11 @@ def report_dir(tmp_path_factory):
 def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
     page = (report_dir / "index.html").read_text()
     for paper_figure in ("60 x 30 x 80 cm", "14 N", "5-6 N", "70 Hz", "0.007 N", "1.5 N -&gt; 1.0 N", "0.8 N -&gt; 0.4 N",
-                         "-79.98 % at f_n = 3.20 N"):
+                         "-79.98 % at f_n = 3.20 N", "20 mm: 0.097 N, 3023 vertices", "-45.43 %", "-41.96 %",
+                         "-94.98 %, &lt; 0.49 N", "&lt; 0.6 N"):
         assert paper_figure in page
     images = re.findall(r'<img src="([^"]+)"', page)
-    assert len(images) >= 8
+    assert len(images) >= 13
     for name in images:
         assert (report_dir / name).read_bytes()[:4] == b"\x89PNG"
 
@@ -51,6 +52,33 @@ def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
     # Coulomb compensation lowers the tail the operator feels.
     assert parasitic["cases"]["dynamics+coulomb"]["tail_N"] < parasitic["cases"]["none"]["tail_N"]
     assert len(parasitic["cutoff_sweep"]["cutoff_Hz"]) == len(parasitic["cutoff_sweep"]["ringing_N"])
+
+
+def test_report_json_holds_the_calibration_based_compensation(report_dir):
+    data = json.loads((report_dir / "report.json").read_text())
+    for device in ("delta", "five-link"):
+        study = data["grid_study"][device]
+        assert {"spacing_m", "max_deviation_N", "vertices", "chosen_spacing_m"} <= set(study)
+        assert study["chosen_spacing_m"] in study["spacing_m"]
+    gravity = data["gravity_compensation"]
+    assert set(gravity["cases"]) == {"none", "passive", "combined"}
+    assert {"passive_reduction_percent", "combined_reduction_percent", "max_torque_reduction_percent"} <= set(gravity)
+    z = {case: gravity["cases"][case]["max_z_force_N"] for case in gravity["cases"]}
+    # Without compensation the hand carries the device's weight; the mechanism takes a share of it, and
+    # the grid nearly all of the rest.
+    assert z["none"] > 8.0 and z["combined"] < 0.2 * z["passive"] < z["passive"] < z["none"]
+    assert gravity["max_torque_reduction_percent"] < 0
+    display = data["force_display"]
+    assert display["desired_N"] == 6.0 and set(display["max_deviation_N"]) == {"x", "y", "z"}
+    assert max(display["max_deviation_N"].values()) < 0.6
+
+
+def test_delta_experiment_input_errors_are_one_line(tmp_path):
+    for args, message in ((["force-display", "--workers", "0"], "--workers"),
+                          (["force-display", "--grid", str(tmp_path / "missing.npz")], "no grid file"),
+                          (["parasitic-force", "--grid", "x.npz"], "delta experiments")):
+        result = subprocess.run(["hapticsim", "experiment", *args], capture_output=True, text=True, timeout=60)
+        assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
 def test_evaluate_json_has_exactly_the_documented_keys(tmp_path):
