@@ -73,3 +73,30 @@ delta-hold:
   backend: !SimulatedDevice
     friction: {coulomb: [0.01, 0.01, 0.01, 0.01], viscous: [0.001, 0.001, 0.001, 0.001], stribeck: [0, 0, 0, 0]}
   test_bed: !Free {}
+
+delta-force-display:
+  # The delta platform clamped at home through a stiff force sensor, the counterweight mechanism fitted,
+  # the rest of gravity compensated by the model; 6 N commanded along +z from 0.2 s (Fig. 12 of the delta
+  # paper; --set controller.gravity_grid=FILE uses a calibrated grid instead of the model).
+  device: delta
+  duration: 1.0
+  passive_compensation: true
+  desired_force: [0.0, 0.0, 6.0]
+  desired_force_start: 0.2
+  controller:
+    gravity: true
+  backend: !SimulatedDevice
+    friction: {coulomb: [0.01, 0.01, 0.01, 0.01], viscous: [0.001, 0.001, 0.001, 0.001], stribeck: [0, 0, 0, 0]}
+  test_bed: !ForceClamp {}
+
+delta-operator-hand:
+  # An operator's hand moves the platform along a random smooth path through a firm grasp (Fig. 11 of the
+  # delta paper): the summary's max_hand_force_N is what the hand had to apply. Model-based gravity
+  # compensation; --set controller.gravity=false shows the uncompensated device's weight.
+  device: delta
+  duration: 10.0
+  controller:
+    gravity: true
+  backend: !SimulatedDevice
+    friction: {coulomb: [0.01, 0.01, 0.01, 0.01], viscous: [0.001, 0.001, 0.001, 0.001], stribeck: [0, 0, 0, 0]}
+  test_bed: !OperatorHand {stiffness: 2000.0, damping: 20.0, amplitude_m: [0.025, 0.025, 0.025]}

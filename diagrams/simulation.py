@@ -243,6 +243,11 @@ def summarize(log: SimulationLog) -> dict:
                                 after=FORCE_SETTLING_TIME)
             if log.time[-1] >= FORCE_SETTLING_TIME else None
         )
+    elif isinstance(log.scenario.test_bed, OperatorHand):
+        # What the operator had to apply: the hand's force on the handle, largest per axis once it moves.
+        moving = log.time >= log.scenario.test_bed.start_time
+        hand_force = -log.signals["sensor_force"][moving]
+        out["max_hand_force_N"] = np.abs(hand_force).max(axis=0).tolist() if hand_force.size else None
     elif isinstance(log.scenario.test_bed, LinearStage):
         # The parasitic force (Fig. 10): peak_N, tail_N, ringing_N (null where the run is too short).
         out.update(parasitic_force.stage_metrics(log.time, log.signals["sensor_force"], log.scenario.test_bed))

@@ -105,3 +105,17 @@ def test_simulate_cli_user_errors(args):
     result = subprocess.run(["hapticsim", *args], capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert result.stderr.strip().count("\n") == 0
+
+
+def test_the_delta_test_bed_scenarios_load_and_summarize():
+    from hapticsim.diagrams.simulation import simulate, summarize
+    from hapticsim.diagrams.test_beds import OperatorHand
+
+    _, display = load_scenario("delta-force-display")
+    assert isinstance(display.test_bed, ForceClamp) and display.passive_compensation
+    name, hand = load_scenario("delta-operator-hand")
+    assert isinstance(hand.test_bed, OperatorHand)
+    summary = summarize(simulate(name, hand, duration=0.8))
+    # Gravity compensated: the hand only overcomes the device's friction and inertia.
+    assert "handle_drift_m" not in summary and len(summary["max_hand_force_N"]) == 3
+    assert max(summary["max_hand_force_N"]) < 1.0
