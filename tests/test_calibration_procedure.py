@@ -132,3 +132,20 @@ def test_a_device_that_cannot_hold_a_vertex_leaves_it_invalid(tmp_path):
 def test_bad_settings_are_refused(field, value):
     with pytest.raises(UserInputError, match=field):
         ProcedureSettings(**{field: value}).validate()
+
+
+def test_the_five_link_device_calibrates_by_procedure_too(tmp_path):
+    params = load_five_link_parameters()
+    grid = calibrate_by_procedure("five-link", params, 0.2, tmp_path / "five.npz", settings=QUICK)
+    layout = model_layout("five-link", params, 0.2)
+    assert grid.done.all() and grid.valid.sum() >= 0.75 * layout.valid.sum()
+    v = grid.valid
+    # The torques are the force mapped through J^T (up to the DAC step), and both are near the model's.
+    from hapticsim.diagrams.evaluation.workspace import five_link_inverse_kinematics_batch
+
+    theta, ok = five_link_inverse_kinematics_batch(params, grid.vertex_positions()[v])
+    assert ok.all()
+    mapped = np.array([analytic.jacobian(params, q).T @ f for q, f in zip(theta, grid.forces_N[v])])
+    assert np.abs(mapped - grid.torques_Nm[v]).max() < 5e-3
+    assert np.abs(grid.forces_N[v] - layout.forces_N[v]).max() < 0.5
+    assert np.abs(grid.torques_Nm[v] - layout.torques_Nm[v]).max() < 0.1
