@@ -30,6 +30,7 @@ class DeviceBinding:
     true_handle_position: Callable  # (elements, model, q, motor angles) -> handle position (m)
     measured_handle_position: Callable  # (model, encoder angles) -> handle position (m)
     force_map: Callable  # (model, encoder angles) -> (n, 3): the motor torques that make the handle push with F
+    motor_constants: Callable  # parameters -> (K (n,) N*m/A, G (n,)): torque constants and gear ratios
     # (parameters, handle position (m)) -> the configuration in the device's own terms, or None out of reach
     configuration_at: Callable
 
@@ -74,6 +75,7 @@ def _five_link() -> DeviceBinding:
         true_handle_position=lambda elements, model, q, motors: model.handle_position(motors),
         measured_handle_position=lambda model, motors: model.handle_position(motors),
         force_map=lambda model, motors: model.jacobian(motors).T,
+        motor_constants=lambda params: (np.asarray(params.K, dtype=float), np.asarray(params.G, dtype=float)),
         configuration_at=five_link_configuration_at,
     )
 
@@ -112,6 +114,7 @@ def _delta() -> DeviceBinding:
         true_handle_position=lambda elements, model, q, motors: platform_position(elements, q),
         measured_handle_position=lambda model, motors: model.platform_position(motors),
         force_map=lambda model, motors: model.force_to_torque(motors),
+        motor_constants=lambda params: params.motor_constants(),
         configuration_at=lambda params, p: (np.asarray(p, dtype=float)
                                             if kinematics.inverse_kinematics(params, p) is not None else None),
     )

@@ -1,5 +1,8 @@
 """The procedure calibration: the simulated device driven to each vertex, held, and its torques recorded."""
 
+import pickle
+from concurrent.futures import Executor, Future
+
 import numpy as np
 import pytest
 
@@ -149,3 +152,25 @@ def test_the_five_link_device_calibrates_by_procedure_too(tmp_path):
     assert np.abs(mapped - grid.torques_Nm[v]).max() < 5e-3
     assert np.abs(grid.forces_N[v] - layout.forces_N[v]).max() < 0.5
     assert np.abs(grid.torques_Nm[v] - layout.torques_Nm[v]).max() < 0.1
+
+
+class PicklingExecutor(Executor):
+    """A stand-in for a cluster engine's executor: every task and result crosses a pickle boundary."""
+
+    def __init__(self):
+        self.tasks = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.tasks += 1
+        fn, args = pickle.loads(pickle.dumps((fn, args)))
+        future = Future()
+        future.set_result(pickle.loads(pickle.dumps(fn(*args, **kwargs))))
+        return future
+
+
+def test_any_executor_can_run_the_calibration(tmp_path, uninterrupted):
+    executor = PicklingExecutor()
+    grid = calibrate_by_procedure("delta", load_delta_parameters(), COARSE_M, tmp_path / "g.npz", settings=QUICK,
+                                  executor=executor)
+    assert executor.tasks > 1
+    assert np.array_equal(grid.torques_Nm, uninterrupted.torques_Nm)

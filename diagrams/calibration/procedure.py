@@ -103,7 +103,6 @@ class VertexCalibrator:
         self.model = model = binding.make_model(params, scenario)
         config = scenario.controller
         period = config.period
-        self.period = period
         n = binding.num_motors
         builder = DiagramBuilder()
         home = binding.initial_configuration(params, model, scenario)
@@ -117,8 +116,8 @@ class VertexCalibrator:
             kp=settings.kp, ki=settings.ki, kd=settings.kd, velocity_cutoff_hz=settings.velocity_cutoff_hz,
             move_time=settings.move_s, max_integral_force=settings.max_integral_force_N))
         self.max_current = config.max_current
-        K, G = params.motor_constants() if device == "delta" else (params.K, params.G)
-        self.K, self.G = (np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy() for value in (K, G))
+        self.K, self.G = (np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+                          for value in binding.motor_constants(params))
         stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
             torque_constant=self.K, gear_ratio=self.G, max_current=config.max_current,
             dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=period))
