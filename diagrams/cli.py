@@ -187,22 +187,26 @@ def _calibrate_by_procedure(args, params, out, progress):
     settings = ProcedureSettings(move_s=args.move_s, hold_s=args.hold_s, average_s=args.average_s)
     progress(f"procedure calibration of the {args.device} device at {1000 * args.spacing:g} mm "
              f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {args.workers} worker(s)) ...")
-    with tqdm(unit="vertex", desc="calibrate", file=sys.stderr, smoothing=0.05, dynamic_ncols=True) as bar:
-        def advance(done, total):
-            bar.total = total
-            if bar.n == 0 and done:  # a resumed run: the finished vertices are not this run's rate
-                bar.initial = done
-            bar.update(done - bar.n)
+    bar = None
 
-        try:
-            return calibrate_by_procedure(args.device, params, args.spacing, out, settings=settings,
-                                          passive=args.passive == "on", resume=args.resume, workers=args.workers,
-                                          progress=advance)
-        except KeyboardInterrupt:
+    def advance(done, total):
+        nonlocal bar
+        if bar is None:  # opened at the first report, so that a resumed run's rate counts this run only
+            bar = tqdm(total=total, initial=done, unit="vertex", desc="calibrate", file=sys.stderr, smoothing=0.05,
+                       dynamic_ncols=True)
+        bar.update(done - bar.n)
+
+    try:
+        return calibrate_by_procedure(args.device, params, args.spacing, out, settings=settings,
+                                      passive=args.passive == "on", resume=args.resume, workers=args.workers,
+                                      progress=advance)
+    except KeyboardInterrupt:
+        print(f"\nhapticsim: interrupted; the finished vertices are saved in {out}: rerun with --resume to "
+              "continue", file=sys.stderr)
+        raise
+    finally:
+        if bar is not None:
             bar.close()
-            print(f"hapticsim: interrupted; the finished vertices are saved in {out}: rerun with --resume to "
-                  "continue", file=sys.stderr)
-            raise
 
 
 def _grid_info(grid) -> dict:

@@ -28,6 +28,7 @@ each worker process builds the simulation once per (device, parameters, settings
 import dataclasses
 import math
 import multiprocessing
+import signal
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -201,24 +202,45 @@ def calibrate_chunk(job: ChunkJob) -> list[tuple[int, dict]]:
             for index, start, target in zip(job.flat_indices, job.starts, job.targets)]
 
 
-def _chunk_results(jobs, executor: Executor | None, workers: int):
-    """Each job's results as it finishes: here, one after the other (workers = 1, no executor), or
-    through the executor (the default process pool for workers > 1)."""
+def _ignore_interrupts():
+    """Worker initializer: Ctrl-C in the terminal reaches the whole process group; the workers let the
+    parent decide, and finish the chunk they are on."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_chunks(jobs, executor: Executor | None, workers: int, record) -> None:
+    """record(results) for each job as it finishes: here, one after the other (workers = 1, no executor),
+    or through the executor (the default process pool for workers > 1).
+
+    On an interruption the jobs not started are cancelled, and those already running are waited for and
+    recorded, so no finished vertex is lost.
+    """
     if executor is None and workers == 1:
         for job in jobs:
-            yield calibrate_chunk(job)
+            record(calibrate_chunk(job))
         return
     own_pool = executor is None
     if own_pool:
-        executor = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
-    futures = []
+        executor = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                       initializer=_ignore_interrupts)
+    futures, recorded = [], set()
     try:
         futures = [executor.submit(calibrate_chunk, job) for job in jobs]
         for future in as_completed(futures):
-            yield future.result()
-    finally:
+            recorded.add(future)
+            record(future.result())
+    except BaseException:
         for future in futures:
             future.cancel()
+        for future in futures:
+            if future not in recorded and not future.cancelled():
+                try:
+                    results = future.result()
+                except Exception:  # noqa: BLE001 - a failed task adds nothing; the interruption goes on
+                    continue
+                record(results)
+        raise
+    finally:
         if own_pool:
             executor.shutdown(wait=True, cancel_futures=True)
 
@@ -306,21 +328,25 @@ def calibrate_by_procedure(device: str, params, spacing: float, out, *, settings
                              [int(np.ravel_multi_index(tuple(index), layout.shape)) for index in chunk],
                              grid.origin_m + spacing * starts, grid.origin_m + spacing * chunk))
     last_save = time.monotonic()
+
+    def record(results):
+        nonlocal finished, last_save
+        for flat, result in results:
+            index = np.unravel_index(flat, layout.shape)
+            ok = result["error_m"] <= settings.reach_tolerance_m and not result["saturated"]
+            grid.valid[index] = ok
+            grid.forces_N[index] = result["force_N"] if ok else 0.0
+            grid.torques_Nm[index] = result["torques_Nm"] if ok else 0.0
+            grid.done[index] = True
+            finished += 1
+        if time.monotonic() - last_save >= checkpoint_interval_s:
+            grid.save(out)
+            last_save = time.monotonic()
+        if progress:
+            progress(finished, total)
+
     try:
-        for results in _chunk_results(jobs, executor, workers):
-            for flat, result in results:
-                index = np.unravel_index(flat, layout.shape)
-                ok = result["error_m"] <= settings.reach_tolerance_m and not result["saturated"]
-                grid.valid[index] = ok
-                grid.forces_N[index] = result["force_N"] if ok else 0.0
-                grid.torques_Nm[index] = result["torques_Nm"] if ok else 0.0
-                grid.done[index] = True
-                finished += 1
-            if time.monotonic() - last_save >= checkpoint_interval_s:
-                grid.save(out)
-                last_save = time.monotonic()
-            if progress:
-                progress(finished, total)
+        _run_chunks(jobs, executor, workers, record)
     finally:
         grid.save(out)
     return grid
