@@ -31,16 +31,21 @@ from pathlib import Path
 import numpy as np
 
 from hapticsim.diagrams.calibration.procedure import ProcedureSettings, calibrate_by_procedure
+from hapticsim.diagrams.delta.grid import reachable_mask, workspace_grid
+from hapticsim.diagrams.delta.inspection import home_position
+from hapticsim.diagrams.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.delta.passive import PassiveDesign, compensated_motor_torques
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.diagrams.figures import pyplot, save_png
+from hapticsim.diagrams.scenarios import load_scenario
+from hapticsim.diagrams.simulation import simulate
+from hapticsim.diagrams.test_beds import ForceClamp, OperatorHand
 
 PAPER = {"max_torque_reduction_percent": -45.43, "none_max_z_force_N": 8.0, "passive_reduction_percent": -41.96,
          "combined_reduction_percent": -94.98, "combined_max_z_force_N": 0.49, "force_display_deviation_N": 0.6}
 
 
 def _default_hand():
-    from hapticsim.diagrams.test_beds import OperatorHand
-
     return OperatorHand(stiffness=2000.0, damping=20.0, amplitude_m=[0.025, 0.025, 0.025], segment_time=1.0,
                         start_time=0.2, seed=0)
 
@@ -90,8 +95,6 @@ def _counting(progress, label):
 
 def _calibrated(path: Path, spacing, settings: ExperimentSettings, *, passive: bool, region=None, progress=None):
     """A procedure grid at path: resumed (and so reused) if the file holds this calibration, else anew."""
-    from hapticsim.diagrams.delta.parameters import load_delta_parameters
-
     params = load_delta_parameters()
     progress = _counting(progress, f"procedure calibration {path.name}")
     kwargs = dict(settings=settings.procedure, passive=passive, workers=settings.workers, region=region)
@@ -105,10 +108,6 @@ def _calibrated(path: Path, spacing, settings: ExperimentSettings, *, passive: b
 
 def max_torque_comparison(out: Path, settings: ExperimentSettings, progress=None) -> dict:
     """(a): the largest calibrated |motor torque| over the workspace, none against passive."""
-    from hapticsim.diagrams.delta.grid import workspace_grid
-    from hapticsim.diagrams.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.delta.passive import PassiveDesign, compensated_motor_torques
-
     spacing = settings.torque_spacing_m
     grids = {case: _calibrated(out / f"torques-{case}-{round(1000 * spacing)}mm.npz", spacing, settings,
                                passive=case == "passive", progress=progress) for case in ("none", "passive")}
@@ -134,8 +133,6 @@ def max_torque_comparison(out: Path, settings: ExperimentSettings, progress=None
 
 def _hand_region(params, hand, duration, spacing):
     """The box (low, high) the hand's path covers from the home position, one spacing wider."""
-    from hapticsim.diagrams.delta.inspection import home_position
-
     home = home_position(params)
     t = np.arange(0.0, duration + 1e-9, 0.01)
     path = home + hand.path(t)[0]
@@ -144,8 +141,6 @@ def _hand_region(params, hand, duration, spacing):
 
 def combined_grid(out: Path, settings: ExperimentSettings, progress=None) -> Path:
     """The procedure grid (mechanism fitted) over the hand's region: the residual gravity of (b), (c)."""
-    from hapticsim.diagrams.delta.parameters import load_delta_parameters
-
     spacing = settings.grid_spacing_m
     region, _, _ = _hand_region(load_delta_parameters(), settings.hand, settings.manipulation_s, spacing)
     path = out / f"combined-grid-{round(1000 * spacing)}mm.npz"
@@ -154,7 +149,6 @@ def combined_grid(out: Path, settings: ExperimentSettings, progress=None) -> Pat
 
 
 def _delta_scenario(test_bed, *, passive: bool, grid: Path | None, duration: float):
-    from hapticsim.diagrams.scenarios import load_scenario
 
     _, scenario = load_scenario("delta-hold")
     scenario = copy.deepcopy(scenario)
@@ -171,10 +165,6 @@ MANIPULATION_CASES = {"none": (False, False), "passive": (True, False), "combine
 
 def manipulation(grid: Path, settings: ExperimentSettings, progress=None) -> dict:
     """(b): the largest z force the operator's hand applies along its random path, per case."""
-    from hapticsim.diagrams.delta.grid import reachable_mask
-    from hapticsim.diagrams.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.simulation import simulate
-
     hand = settings.hand
     _, home, path = _hand_region(load_delta_parameters(), hand, settings.manipulation_s, settings.grid_spacing_m)
     ok, _ = reachable_mask(load_delta_parameters(), path)
@@ -210,11 +200,6 @@ def manipulation(grid: Path, settings: ExperimentSettings, progress=None) -> dic
 
 def force_display(grid: Path, settings: ExperimentSettings, progress=None) -> dict:
     """(c): 6 N desired along z, x, y at home, clamped, with combined compensation; the largest deviation."""
-    from hapticsim.diagrams.delta.inspection import home_position
-    from hapticsim.diagrams.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.simulation import simulate
-    from hapticsim.diagrams.test_beds import ForceClamp
-
     home = home_position(load_delta_parameters())
     deviations, traces = {}, {}
     for axis, name in ((2, "z"), (0, "x"), (1, "y")):
