@@ -212,7 +212,7 @@ def _calibrate_by_procedure(args, params, out, progress):
 def _grid_info(grid) -> dict:
     return {"device": grid.device, "origin_m": grid.origin_m.tolist(), "spacing_m": grid.spacing_m,
             "shape": list(grid.shape), "valid_count": grid.valid_count, "method": grid.method,
-            "fingerprint": grid.fingerprint}
+            "fingerprint": grid.fingerprint, "complete": bool(grid.done.all()), "settings": grid.settings}
 
 
 def cmd_grid(args) -> int:
