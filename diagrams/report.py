@@ -115,7 +115,7 @@ def delta_active_rows(study_delta: dict, study_five_link: dict, gravity: dict, d
          f"({cases['combined']['max_z_force_N']:.2f} N)", "mechanism + procedure-calibrated 20 mm grid"),
         ("Force display deviation, 6 N along z / x / y", "< 0.6 N",
          " / ".join(f"{display['max_deviation_N'][a]:.3f}" for a in ("z", "x", "y")) + " N",
-         "platform clamped through a force sensor at home, combined compensation"),
+         "platform clamped through a force sensor at a 20 mm cube's centre next to home, combined compensation"),
     ]
 
 

@@ -8,7 +8,8 @@
     is measured, with no compensation (motors off), passive (the counterweight mechanism, motors off)
     and combined (the mechanism plus the grid compensation of the residual gravity).
 (c) Force display with combined compensation (Fig. 12; paper: < 0.6 N deviation): the platform
-    clamped through a force sensor at the home position, 6 N desired along z, x and y in turn.
+    clamped through a force sensor at the centre of a grid cube next to home, 6 N desired along z, x
+    and y in turn.
 
 The grid of (b) and (c) is a procedure calibration (with the mechanism fitted) at the paper's 20 mm,
 over the region the hand's path covers plus one spacing: the part of the workspace the experiments
@@ -18,9 +19,9 @@ the same settings.
 
 Choices where the paper is silent: the grasp is firm (2000 N/m, 20 N*s/m: the platform then lags the
 hand by at most ~5 mm under the uncompensated 10 N, rather than the 3 cm of a relaxed hand), the path
-moves within about +-3 cm of home (waypoints within +-2.5 cm) with a waypoint a second (a few cm/s, slow enough that the device's inertia
-adds little to the required force), and every run uses delta-hold's simulated device (its joint
-friction, encoders and current limits).
+moves within about +-3 cm of home (waypoints within +-2.5 cm) with a waypoint a second (a few cm/s,
+slow enough that the device's inertia adds little to the required force), and every run uses
+delta-hold's simulated device (its joint friction, encoders and current limits).
 """
 
 import copy
@@ -67,6 +68,9 @@ class ExperimentSettings:
     manipulation_s: float = 15.0  # s, the operator's run (b)
     hand: object = field(default_factory=_default_hand)  # the OperatorHand of (b)
     display_force_N: float = 6.0  # (c), the paper's 6 N
+    # (c) at home plus this offset (m): the centre of a 20 mm cube, half a spacing from every vertex, where
+    # the interpolation is least favoured (at a vertex the grid is exact).
+    display_offset_m: list = field(default_factory=lambda: [0.01, 0.01, 0.01])
     display_start_s: float = 0.2  # s, the force is switched on then
     display_duration_s: float = 1.0  # s
     settle_s: float = 0.3  # s after the switch-on before the deviation counts
@@ -200,13 +204,17 @@ def manipulation(grid: Path, settings: ExperimentSettings, progress=None) -> dic
 
 def force_display(grid: Path, settings: ExperimentSettings, progress=None) -> dict:
     """(c): 6 N desired along z, x, y at home, clamped, with combined compensation; the largest deviation."""
-    home = home_position(load_delta_parameters())
+    params = load_delta_parameters()
+    position = home_position(params) + np.asarray(settings.display_offset_m, dtype=float)
+    ok, _ = reachable_mask(params, position[None])
+    if not ok[0]:
+        raise UserInputError(f"the force display's position {position.tolist()} m is out of reach")
     deviations, traces = {}, {}
     for axis, name in ((2, "z"), (0, "x"), (1, "y")):
         if progress:
             progress(f"force display, {settings.display_force_N:g} N along {name} ...")
         scenario = _delta_scenario(ForceClamp(), passive=True, grid=grid, duration=settings.display_duration_s)
-        scenario.initial_position = home.tolist()
+        scenario.initial_position = position.tolist()
         force = np.zeros(3)
         force[axis] = settings.display_force_N
         scenario.desired_force = force.tolist()
@@ -216,7 +224,7 @@ def force_display(grid: Path, settings: ExperimentSettings, progress=None) -> di
         error = np.linalg.norm(log.signals["sensor_force"] - log.signals["desired_force"], axis=1)
         deviations[name] = float(error[after].max())
         traces[name] = (log.time, log.signals["sensor_force"][:, axis])
-    return {"desired_N": settings.display_force_N, "max_deviation_N": deviations, "position_m": home.tolist(),
+    return {"desired_N": settings.display_force_N, "max_deviation_N": deviations, "position_m": position.tolist(),
             "_traces": traces}
 
 
