@@ -138,6 +138,7 @@ def run_bench(progress=print) -> dict:
     calibration = calibration_vertices_per_s()
     progress(f"  {calibration['per_process']:.2f} vertices/s per process, {calibration['with_workers']:.2f} "
              f"vertices/s with {calibration['workers']} workers")
-    return {"calibration_vertices_per_s": calibration,"controller_tick_us": tick, "five_link_realtime_factor": five_link["median"],
+    return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick,
+            "five_link_realtime_factor": five_link["median"],
             "delta_realtime_factor": delta["median"], "grid_lookup_us": lookup,
             "details": {"five_link": five_link, "delta": delta}}

@@ -74,7 +74,8 @@ class HandlePositionController(LeafSystem):
             if not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must not be negative, got {value}")
         if not velocity_cutoff_hz < 0.5 / period:
-            raise ValueError(f"velocity_cutoff_hz must lie below Nyquist, {0.5 / period:g} Hz (got {velocity_cutoff_hz})")
+            raise ValueError(f"velocity_cutoff_hz must lie below Nyquist, {0.5 / period:g} Hz "
+                             f"(got {velocity_cutoff_hz})")
         self._position_of, self._force_to_torque = position_of, force_to_torque
         self._n, self._h = int(num_joints), float(period)
         self._kp, self._ki, self._kd = float(kp), float(ki), float(kd)

@@ -300,7 +300,8 @@ def calibrate_by_procedure(device: str, params, spacing: float, out, *, settings
     layout = model_layout(device, params, spacing)
     candidates = layout.valid & _in_region(layout, region)
     if not candidates.any():
-        raise UserInputError(f"no reachable vertex of the {spacing} m grid lies in the region {np.asarray(region).tolist()}")
+        raise UserInputError(f"no reachable vertex of the {spacing} m grid lies in the region "
+                             f"{np.asarray(region).tolist()}")
     if resume:
         grid = load_grid(out, device=device, fingerprint=fingerprint)
         if grid.method != "procedure" or grid.settings != record:

@@ -18,7 +18,8 @@ def make_five_link_controller(
     """Inputs encoder_angle (3, rad), desired_force (3, N, base frame); outputs motor_current (3, A), fault."""
     model = model or FiveLinkModel(params)
     grid = grid_gravity_compensator(config, "five-link", params, passive=False, num_motors=3,
-                                    position_of=model.handle_position, force_to_torque=lambda theta: model.jacobian(theta).T,
+                                    position_of=model.handle_position,
+                                    force_to_torque=lambda theta: model.jacobian(theta).T,
                                     model_gravity=model.gravity_torque)
     return make_force_controller(
         "five_link_controller", config, num_motors=3,
