@@ -47,8 +47,10 @@ PAPER = {"max_torque_reduction_percent": -45.43, "none_max_z_force_N": 8.0, "pas
 
 
 def _default_hand():
+    # start_time 1 s: the hand takes the device's weight at rest first (released onto the grasp, the
+    # uncompensated device bounces for a few tenths of a second), and the measurement starts with the motion.
     return OperatorHand(stiffness=2000.0, damping=20.0, amplitude_m=[0.025, 0.025, 0.025], segment_time=1.0,
-                        start_time=0.2, seed=0)
+                        start_time=1.0, seed=0)
 
 
 @dataclass
@@ -240,8 +242,8 @@ def plot_max_torques(result: dict, path) -> Path:
         ax.plot(np.sort(values)[::-1], label=f"{case}: max {values.max():.3f} N*m")
     ax.set_xlabel("vertex (sorted)")
     ax.set_ylabel("largest |motor torque| (N*m)")
-    ax.set_title(f"Calibrated holding torques, {1000 * result['spacing_m']:.0f} mm grid "
-                 f"({result['max_torque_reduction_percent']:+.2f} %; paper {PAPER['max_torque_reduction_percent']} %)")
+    ax.set_title(f"Calibrated torques, {1000 * result['spacing_m']:.0f} mm grid: "
+                 f"{result['max_torque_reduction_percent']:+.2f} % (paper {PAPER['max_torque_reduction_percent']} %)")
     ax.legend()
     ax.grid(alpha=0.3)
     return save_png(fig, path)
@@ -252,6 +254,7 @@ def plot_manipulation(result: dict, path) -> Path:
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     for case, (t, fz) in result["_traces"].items():
         ax.plot(t, fz, label=f"{case}: max {result['cases'][case]['max_z_force_N']:.2f} N", lw=0.8)
+    ax.axvline(result["hand"]["start_time"], color="k", ls=":", lw=0.8)  # the motion, and the measurement, start
     ax.set_xlabel("time (s)")
     ax.set_ylabel("operator's z force (N)")
     ax.set_title("Random manipulation (Fig. 11)")
