@@ -7,7 +7,7 @@ the residual gravity only) and complete (an interrupted calibration must be resu
 
 from collections.abc import Callable
 
-from hapticsim.diagrams.calibration.grid_file import load_grid, parameter_fingerprint
+from hapticsim.diagrams.calibration.grid_file import load_grid, parameter_fingerprint, require_fingerprint
 from hapticsim.diagrams.controller_config import ControllerConfig
 from hapticsim.diagrams.errors import UserInputError
 from hapticsim.systems.grid_compensator import GridCompensator
@@ -31,7 +31,7 @@ def grid_gravity_compensator(config: ControllerConfig, device: str, params, *, p
         raise UserInputError(f"{path} was calibrated {'without' if passive else 'with'} the counterweight "
                              f"mechanism, and this device is {'with' if passive else 'without'} it "
                              "(passive_compensation)")
-    grid = load_grid(path, device=device, fingerprint=parameter_fingerprint(params, passive=passive))
+    require_fingerprint(grid, path, parameter_fingerprint(params, passive=passive))
     if not grid.done.all():
         raise UserInputError(f"{path} is an unfinished calibration ({int(grid.done.sum())} of {grid.done.size} "
                              "vertices done): finish it with hapticsim calibrate --resume")

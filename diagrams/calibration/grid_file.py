@@ -114,8 +114,14 @@ def load_grid(path, *, device: str | None = None, fingerprint: str | None = None
         raise UserInputError(f"{path} is corrupted: its arrays do not agree with its shape {shape}")
     if device is not None and grid.device != device:
         raise UserInputError(f"{path} is a grid of the {grid.device} device, not of the {device} device")
-    if fingerprint is not None and grid.fingerprint != fingerprint:
+    if fingerprint is not None:
+        require_fingerprint(grid, path, fingerprint)
+    return grid
+
+
+def require_fingerprint(grid: CalibrationGrid, path, fingerprint: str) -> None:
+    """Refuses (one line) a grid calibrated with another parameter set than `fingerprint` names."""
+    if grid.fingerprint != fingerprint:
         raise UserInputError(
             f"{path} was calibrated with other parameters (fingerprint {grid.fingerprint}, these are {fingerprint})"
         )
-    return grid

@@ -129,8 +129,8 @@ class VertexCalibrator:
         self._loggers = {
             "current": LogVectorOutput(stage.GetOutputPort("motor_current"), builder, publish_period=period),
             "force": LogVectorOutput(controller.GetOutputPort("handle_force"), builder, publish_period=period),
-            "encoder": LogVectorOutput(encoder, builder, publish_period=period),
         }
+        self._encoder = encoder
         self.diagram = builder.Build()
         self.station = station
         self.context = self.diagram.CreateDefaultContext()
@@ -165,7 +165,7 @@ class VertexCalibrator:
         window = t >= s.move_s + s.hold_s - s.average_s - 1e-9
         current = logs["current"].data().T[window]
         force = logs["force"].data().T[window]
-        final_angles = logs["encoder"].data()[:, -1]
+        final_angles = self._encoder.Eval(self.station.diagram.GetMyContextFromRoot(context))
         error = np.linalg.norm(binding.measured_handle_position(self.model, final_angles) - np.asarray(target))
         return {
             "torques_Nm": current.mean(axis=0) * self.K * self.G,

@@ -235,46 +235,44 @@ def public(result: dict) -> dict:
     return {k: (public(v) if isinstance(v, dict) else v) for k, v in result.items() if not k.startswith("_")}
 
 
-def plot_max_torques(result: dict, path) -> Path:
+def _plot(path, lines, *, xlabel, ylabel, title, marks=()) -> Path:
+    """One figure of labelled lines [(x, y, label)] and dotted reference marks [(axvline|axhline, value)]."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for case, values in result["_per_vertex"].items():
-        ax.plot(np.sort(values)[::-1], label=f"{case}: max {values.max():.3f} N*m")
-    ax.set_xlabel("vertex (sorted)")
-    ax.set_ylabel("largest |motor torque| (N*m)")
-    ax.set_title(f"Calibrated torques, {1000 * result['spacing_m']:.0f} mm grid: "
-                 f"{result['max_torque_reduction_percent']:+.2f} % (paper {PAPER['max_torque_reduction_percent']} %)")
+    for x, y, label in lines:
+        ax.plot(x, y, label=label, lw=0.8)
+    for mark, value in marks:
+        getattr(ax, mark)(value, color="k", ls=":", lw=0.8)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.legend()
     ax.grid(alpha=0.3)
     return save_png(fig, path)
+
+
+def plot_max_torques(result: dict, path) -> Path:
+    lines = [(np.arange(values.size), np.sort(values)[::-1], f"{case}: max {values.max():.3f} N*m")
+             for case, values in result["_per_vertex"].items()]
+    return _plot(path, lines, xlabel="vertex (sorted)", ylabel="largest |motor torque| (N*m)",
+                 title=f"Calibrated torques, {1000 * result['spacing_m']:.0f} mm grid: "
+                 f"{result['max_torque_reduction_percent']:+.2f} % (paper {PAPER['max_torque_reduction_percent']} %)")
 
 
 def plot_manipulation(result: dict, path) -> Path:
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for case, (t, fz) in result["_traces"].items():
-        ax.plot(t, fz, label=f"{case}: max {result['cases'][case]['max_z_force_N']:.2f} N", lw=0.8)
-    ax.axvline(result["hand"]["start_time"], color="k", ls=":", lw=0.8)  # the motion, and the measurement, start
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("operator's z force (N)")
-    ax.set_title("Random manipulation (Fig. 11)")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    return save_png(fig, path)
+    lines = [(t, fz, f"{case}: max {result['cases'][case]['max_z_force_N']:.2f} N")
+             for case, (t, fz) in result["_traces"].items()]
+    # The mark: the motion, and the measurement, start.
+    return _plot(path, lines, xlabel="time (s)", ylabel="operator's z force (N)",
+                 title="Random manipulation (Fig. 11)", marks=[("axvline", result["hand"]["start_time"])])
 
 
 def plot_force_display(result: dict, path) -> Path:
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for name, (t, f) in result["_traces"].items():
-        ax.plot(t, f, label=f"{name}: max deviation {result['max_deviation_N'][name]:.3f} N", lw=0.8)
-    ax.axhline(result["desired_N"], color="k", ls="--", lw=0.8)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("sensor force along the axis (N)")
-    ax.set_title(f"Force display with combined compensation (Fig. 12; paper < {PAPER['force_display_deviation_N']} N)")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    return save_png(fig, path)
+    lines = [(t, f, f"{name}: max deviation {result['max_deviation_N'][name]:.3f} N")
+             for name, (t, f) in result["_traces"].items()]
+    return _plot(path, lines, xlabel="time (s)", ylabel="sensor force along the axis (N)",
+                 title=f"Force display with combined compensation (Fig. 12; paper < "
+                 f"{PAPER['force_display_deviation_N']} N)", marks=[("axhline", result["desired_N"])])
 
 
 def gravity_compensation_experiment(out, settings: ExperimentSettings | None = None, grid=None, progress=None) -> dict:
