@@ -1,1 +1,13 @@
-"""Device plants and parameters, scenarios, diagram builders, test beds, analyses and the command line."""
+"""Diagrams: what composes the LeafSystems (systems/) and the station (hardware/) into runs and studies.
+
+Layered, each package importing only the ones below it (checked by import-linter, see pyproject.toml):
+
+    app          the command line, the report, the benchmarks
+    studies      evaluations, experiments, optimization and calibration, over simulations and models
+    simulation   a scenario's diagram built, simulated, logged and summarized
+    scenarios    the Scenario dataclass, built-in scenarios, overrides
+    devices      one package per device and their registry
+    test_beds    what holds the simulated handle
+    control      the force-control Diagram and its configuration
+    common       errors, files, parameter files, closed-chain dynamics, figures, metrics
+"""

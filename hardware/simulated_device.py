@@ -20,7 +20,7 @@ from pydrake.systems.primitives import LinearSystem, MatrixGain
 from pydrake.systems.sensors import RotaryEncoders
 
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
-from hapticsim.systems.friction import FrictionModel, FrictionParameters
+from hapticsim.systems.compensation.friction import FrictionModel, FrictionParameters
 
 
 @dataclass

@@ -2,7 +2,7 @@
 
 import pytest
 
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 
 
 @pytest.fixture(scope="session")

@@ -7,14 +7,14 @@ import subprocess
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.calibration.grid_file import load_grid, parameter_fingerprint
-from hapticsim.diagrams.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
-from hapticsim.diagrams.delta import statics
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.five_link import analytic
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
-from hapticsim.systems.grid_interpolation import GridInterpolator
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.grid_file import load_grid, parameter_fingerprint
+from hapticsim.diagrams.devices.delta import statics
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.five_link import analytic
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.studies.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
+from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +37,7 @@ def test_delta_model_grid_holds_the_statics_at_its_vertices(delta_grid):
 def test_five_link_model_grid_forces_hold_the_gravity_torque():
     params = load_five_link_parameters()
     grid = calibrate_five_link_by_model(params, 0.05)
-    from hapticsim.diagrams.evaluation.workspace import five_link_inverse_kinematics
+    from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics
 
     for p, F, N in list(zip(grid.vertex_positions()[grid.valid], grid.forces_N[grid.valid], grid.torques_Nm[grid.valid]))[::20]:
         theta = five_link_inverse_kinematics(params, p)

@@ -6,22 +6,22 @@ from concurrent.futures import Executor, Future
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.calibration.grid_file import load_grid
-from hapticsim.diagrams.calibration.procedure import (
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.grid_file import load_grid
+from hapticsim.diagrams.devices.delta.inspection import home_position
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.delta.statics import gravity_balance_batch
+from hapticsim.diagrams.devices.five_link import analytic
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.studies.calibration.procedure import (
     ProcedureSettings,
     VertexCalibrator,
     approach_start,
     calibrate_by_procedure,
     model_layout,
 )
-from hapticsim.diagrams.delta.inspection import home_position
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
-from hapticsim.diagrams.delta.statics import gravity_balance_batch
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.five_link import analytic
-from hapticsim.diagrams.five_link.model import FiveLinkModel
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
-from hapticsim.systems.handle_position_controller import minimum_jerk
+from hapticsim.systems.control.handle_position_controller import minimum_jerk
 
 # Short runs for the grid-level tests: their point is bookkeeping (resume, workers), not accuracy.
 QUICK = ProcedureSettings(move_s=0.5, hold_s=0.3, average_s=0.1)
@@ -144,7 +144,7 @@ def test_the_five_link_device_calibrates_by_procedure_too(tmp_path):
     assert grid.done.all() and grid.valid.sum() >= 0.75 * layout.valid.sum()
     v = grid.valid
     # The torques are the force mapped through J^T (up to the DAC step), and both are near the model's.
-    from hapticsim.diagrams.evaluation.workspace import five_link_inverse_kinematics_batch
+    from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics_batch
 
     theta, ok = five_link_inverse_kinematics_batch(params, grid.vertex_positions()[v])
     assert ok.all()

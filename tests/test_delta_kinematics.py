@@ -4,10 +4,10 @@ of IK, and the 20 mm workspace grid has about the paper's 3023 vertices."""
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.delta import kinematics as kin
-from hapticsim.diagrams.delta.grid import workspace_grid
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
-from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.delta import kinematics as kin
+from hapticsim.diagrams.devices.delta.grid import workspace_grid
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 
 
 @pytest.fixture(scope="module")

@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from hapticsim.diagrams.delta import kinematics, statics
-from hapticsim.diagrams.delta.grid import workspace_grid
-from hapticsim.diagrams.delta.model import DeltaModel
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.delta import kinematics, statics
+from hapticsim.diagrams.devices.delta.grid import workspace_grid
+from hapticsim.diagrams.devices.delta.model import DeltaModel
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 
 
 def test_motor_angles_give_back_the_platform_its_statics_and_force_map():

@@ -5,8 +5,8 @@ import re
 
 import pytest
 
-from hapticsim.diagrams.delta.parameters import DeltaParameters, default_parameters_text, load_delta_parameters
-from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.delta.parameters import DeltaParameters, default_parameters_text, load_delta_parameters
 
 
 def write(tmp_path, text):

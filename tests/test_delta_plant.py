@@ -9,13 +9,14 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from hapticsim.diagrams.closed_chain import ClosedChainModel, loop_gap
-from hapticsim.diagrams.delta import kinematics as kin
-from hapticsim.diagrams.delta import statics
-from hapticsim.diagrams.delta.grid import reachable_mask, workspace_grid
-from hapticsim.diagrams.delta.inspection import home_position
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
-from hapticsim.diagrams.delta.plant import (
+from hapticsim.diagrams.common.closed_chain import ClosedChainModel, loop_gap
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.delta import kinematics as kin
+from hapticsim.diagrams.devices.delta import statics
+from hapticsim.diagrams.devices.delta.grid import reachable_mask, workspace_grid
+from hapticsim.diagrams.devices.delta.inspection import home_position
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.delta.plant import (
     ACTUATED_JOINTS,
     actuated_angles,
     actuation_vector,
@@ -24,8 +25,7 @@ from hapticsim.diagrams.delta.plant import (
     consistent_positions,
     platform_position,
 )
-from hapticsim.diagrams.delta.viewer import view_delta
-from hapticsim.diagrams.errors import UserInputError
+from hapticsim.diagrams.devices.delta.viewer import view_delta
 
 
 @pytest.fixture(scope="module")
@@ -178,8 +178,8 @@ def test_view_shows_the_device_and_cleans_up_its_sliders(params, capsys):
 def test_view_delta_shows_the_mechanism_and_returns(capsys):
     from pydrake.geometry import Meshcat
 
-    from hapticsim.diagrams.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.delta.viewer import view_delta
+    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+    from hapticsim.diagrams.devices.delta.viewer import view_delta
 
     meshcat = Meshcat()
     view_delta(load_delta_parameters(), duration=0.3, meshcat=meshcat)
@@ -190,7 +190,7 @@ def test_view_delta_shows_the_mechanism_and_returns(capsys):
 def test_the_counterweight_mechanism_takes_its_force_off_the_motors(params):
     """With the passive mechanism in the plant, the torques of statics with f_n = m_cw g / leverage hold the
     platform, and the uncompensated torques now push it up: the counterweight really acts."""
-    from hapticsim.diagrams.delta.passive import compensated_motor_torques
+    from hapticsim.diagrams.devices.delta.passive import compensated_motor_torques
 
     builder = DiagramBuilder()
     plant, _, elements = add_delta_plant(builder, params, passive=True)

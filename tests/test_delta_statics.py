@@ -7,10 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.delta import kinematics as kin
-from hapticsim.diagrams.delta import statics
-from hapticsim.diagrams.delta.grid import workspace_grid
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.delta import kinematics as kin
+from hapticsim.diagrams.devices.delta import statics
+from hapticsim.diagrams.devices.delta.grid import workspace_grid
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 
 
 @pytest.fixture(scope="module")

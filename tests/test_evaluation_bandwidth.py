@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.evaluation import bandwidth
-from hapticsim.diagrams.scenarios import apply_overrides, load_scenario
-from hapticsim.diagrams.simulation import simulate
+from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.diagrams.studies.evaluation import bandwidth
 
 
 def test_sine_amplitude_recovers_a_known_component():

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from samples import random_configurations
 
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.evaluation.max_force import (
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.studies.evaluation.max_force import (
     DIRECTIONS,
     best_point,
     best_uniform_point,
@@ -18,7 +19,6 @@ from hapticsim.diagrams.evaluation.max_force import (
     static_output_force,
     torque_limits,
 )
-from hapticsim.diagrams.five_link.model import FiveLinkModel
 
 I_MAX = 5.0  # A, ControllerConfig.max_current
 
@@ -174,7 +174,7 @@ def test_max_force_refuses_bad_arguments(model, five_link_params):
 
 def test_simulated_sweep_runs_the_device_of_the_given_parameter_file(tmp_path):
     """A user's parameter file reaches the simulated measurement, not only the static analysis."""
-    from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
+    from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 
     path = tmp_path / "geared.yaml"
     path.write_text("G: [20.0, 10.7, 10.7]\n")

@@ -8,15 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.evaluation import parasitic_force as pf
-from hapticsim.diagrams.five_link.model import FiveLinkModel
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.scenarios import Scenario, apply_overrides, load_scenario, with_backend
-from hapticsim.diagrams.simulation import simulate, summarize
-from hapticsim.diagrams.test_beds import LinearStage
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.scenarios.scenario import Scenario, apply_overrides, load_scenario, with_backend
+from hapticsim.diagrams.simulation.run import simulate, summarize
+from hapticsim.diagrams.studies.evaluation import parasitic_force as pf
+from hapticsim.diagrams.test_beds.beds import LinearStage
 from hapticsim.hardware.driver_stub import DriverStub
-from hapticsim.systems.friction import friction_torque
+from hapticsim.systems.compensation.friction import friction_torque
 
 NO_FRICTION = ["backend.friction.coulomb=[0.0, 0.0, 0.0]", "backend.friction.viscous=[0.0, 0.0, 0.0]"]
 PEAK_RUN = 0.3  # s: past the peak window (acceleration ends at 0.22 s, the window at 0.27 s)

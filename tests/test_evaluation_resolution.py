@@ -4,8 +4,9 @@ the simulated clamped handle with small-step staircases (the paper's Fig. 8, Y d
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.evaluation.resolution import (
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.studies.evaluation.resolution import (
     command_steps,
     dac_step_for,
     force_quanta,
@@ -14,7 +15,6 @@ from hapticsim.diagrams.evaluation.resolution import (
     staircase,
     static_staircase_resolution,
 )
-from hapticsim.diagrams.five_link.model import FiveLinkModel
 
 THETA = [0.0, 0.6, -0.3]
 DAC_STEP = 2 * 5.0 / 2**12  # A, 12 bits over +-5 A

@@ -8,15 +8,15 @@ import pytest
 from samples import random_configurations
 from scipy.integrate import dblquad
 
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.evaluation.workspace import (
-    compute_workspace,
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.five_link import analytic
+from hapticsim.diagrams.devices.five_link.kinematics import (
     five_link_inverse_kinematics,
     five_link_inverse_kinematics_batch,
     inverse_condition_number,
-    plot_workspace,
 )
-from hapticsim.diagrams.five_link import analytic
+from hapticsim.diagrams.devices.five_link.workspace import compute_workspace
+from hapticsim.diagrams.studies.evaluation.workspace import plot_workspace
 
 
 def test_inverse_kinematics_inverts_the_forward_kinematics_inside_the_limits(five_link_params):

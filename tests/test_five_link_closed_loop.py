@@ -4,10 +4,10 @@ it displays forces on a clamped handle, and it saturates where the motors do."""
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.five_link.model import FiveLinkModel
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.scenarios import apply_overrides, load_scenario
-from hapticsim.diagrams.simulation import simulate, summarize
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+from hapticsim.diagrams.simulation.run import simulate, summarize
 
 
 def run(name, *overrides, duration=None):

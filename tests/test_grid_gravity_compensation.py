@@ -3,17 +3,17 @@
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
-from hapticsim.diagrams.controller_config import ControllerConfig
-from hapticsim.diagrams.delta.controller import make_delta_controller
-from hapticsim.diagrams.delta.inspection import home_position
-from hapticsim.diagrams.delta.kinematics import inverse_kinematics
-from hapticsim.diagrams.delta.model import DeltaModel
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.scenarios import apply_overrides, load_scenario
-from hapticsim.diagrams.simulation import simulate
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.control.config import ControllerConfig
+from hapticsim.diagrams.devices.delta.controller import make_delta_controller
+from hapticsim.diagrams.devices.delta.inspection import home_position
+from hapticsim.diagrams.devices.delta.kinematics import inverse_kinematics
+from hapticsim.diagrams.devices.delta.model import DeltaModel
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.diagrams.studies.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
 
 

@@ -6,17 +6,17 @@ import subprocess
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.calibration.model_method import calibrate_five_link_by_model
-from hapticsim.diagrams.evaluation.grid_study import (
+from hapticsim.diagrams.devices.five_link import analytic
+from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics
+from hapticsim.diagrams.studies.calibration.model_method import calibrate_five_link_by_model
+from hapticsim.diagrams.studies.evaluation.grid_study import (
     FIVE_LINK_DEFAULT_SPACINGS_M,
     default_spacings,
     five_link_true_force_batch,
     full_cubes,
     grid_study,
 )
-from hapticsim.diagrams.evaluation.workspace import five_link_inverse_kinematics
-from hapticsim.diagrams.five_link import analytic
-from hapticsim.systems.grid_interpolation import GridInterpolator
+from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ import subprocess
 
 import numpy as np
 
-from hapticsim.diagrams.five_link import analytic
+from hapticsim.diagrams.devices.five_link import analytic
 
 SYMBOLS = {
     "L1", "L2", "L3", "L_ac", "L_bc", "L_cc", "L_dc", "L_ec", "d",

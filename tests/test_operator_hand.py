@@ -5,12 +5,12 @@ import copy
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
-from hapticsim.diagrams.delta.statics import gravity_balance
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.scenarios import Scenario, load_scenario
-from hapticsim.diagrams.simulation import simulate
-from hapticsim.diagrams.test_beds import PATH_OVERSHOOT_BOUND, OperatorHand
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.delta.statics import gravity_balance
+from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
+from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.diagrams.test_beds.beds import PATH_OVERSHOOT_BOUND, OperatorHand
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 

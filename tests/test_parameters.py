@@ -5,8 +5,8 @@ import sys
 
 import pytest
 
-from hapticsim.diagrams.errors import UserInputError
-from hapticsim.diagrams.five_link.parameters import (
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.devices.five_link.parameters import (
     FiveLinkParameters,
     default_parameters_text,
     load_five_link_parameters,
@@ -72,7 +72,7 @@ def test_an_unloaded_dataclass_is_not_a_device():
 
 
 def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "hapticsim.diagrams.cli", *args],
+    return subprocess.run([sys.executable, "-m", "hapticsim.diagrams.app.cli", *args],
                           capture_output=True, text=True, timeout=120)
 
 

@@ -5,11 +5,11 @@ five-link device's counterbalances."""
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.delta.grid import workspace_grid
-from hapticsim.diagrams.delta.parameters import load_delta_parameters
-from hapticsim.diagrams.delta.passive import global_max_torque, torque_response
-from hapticsim.diagrams.evaluation import passive_optimization as po
-from hapticsim.diagrams.evaluation.workspace import sample_reachable_configurations
+from hapticsim.diagrams.devices.delta.grid import workspace_grid
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.delta.passive import global_max_torque, torque_response
+from hapticsim.diagrams.devices.five_link.workspace import sample_reachable_configurations
+from hapticsim.diagrams.studies.evaluation import passive_optimization as po
 
 GA = dict(population=24, generations=40, random_seed=3)
 

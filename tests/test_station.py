@@ -4,12 +4,12 @@ driver stub."""
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.five_link.model import FiveLinkModel
-from hapticsim.diagrams.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.five_link.station_plant import five_link_mechanism
-from hapticsim.diagrams.scenarios import apply_overrides, load_scenario, with_backend
-from hapticsim.diagrams.simulation import build_scenario, simulate
-from hapticsim.diagrams.test_beds import Free
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.devices.five_link.station_plant import five_link_mechanism
+from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario, with_backend
+from hapticsim.diagrams.simulation.run import build_scenario, simulate
+from hapticsim.diagrams.test_beds.beds import Free
 from hapticsim.hardware.driver_stub import DriverStub, StubDriver
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import make_station
@@ -58,7 +58,7 @@ def test_stub_driver_records_the_commands_the_controller_computes_from_scripted_
     built = build_scenario(name, scenario)
     from pydrake.systems.analysis import InitializeParams, Simulator
 
-    from hapticsim.diagrams.simulation import initial_context
+    from hapticsim.diagrams.simulation.run import initial_context
 
     context = initial_context(built)
     simulator = Simulator(built.diagram, context)

@@ -5,8 +5,8 @@ import itertools
 import numpy as np
 import pytest
 
-from hapticsim.systems.dynamics_compensator import DynamicsCompensator, ModelCompensator
-from hapticsim.systems.friction import FrictionParameters, friction_torque
+from hapticsim.systems.compensation.dynamics_compensator import DynamicsCompensator, ModelCompensator
+from hapticsim.systems.compensation.friction import FrictionParameters, friction_torque
 
 # A planar double pendulum with point masses m1, m2 at the ends of links l1, l2 (angles from the downward vertical).
 M1, M2, L1, L2, GRAV = 0.8, 0.5, 0.3, 0.25, 9.81

@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Sine
 
-from hapticsim.systems.filtered_derivative import FilteredDerivative
+from hapticsim.systems.control.filtered_derivative import FilteredDerivative
 
 PERIOD = 1e-3  # s
 

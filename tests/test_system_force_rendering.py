@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hapticsim.systems.force_rendering import ForceRendering
+from hapticsim.systems.control.force_rendering import ForceRendering
 
 L1, L2, L3 = 0.30, 0.25, 0.05  # m, an RRR arm: yaw, shoulder pitch, elbow pitch, with a yaw offset
 

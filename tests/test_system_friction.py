@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from hapticsim.systems.friction import FrictionModel, FrictionParameters, friction_torque
+from hapticsim.systems.compensation.friction import FrictionModel, FrictionParameters, friction_torque
 
 PARAMS = FrictionParameters(coulomb=[0.02, 0.05, 0.03], viscous=[0.001, 0.004, 0.002],
                             stribeck=[0.01, 0.03, 0.0], stribeck_velocity=0.05, smoothing_velocity=0.01)

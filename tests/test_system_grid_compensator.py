@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from hapticsim.systems.grid_compensator import GridCompensator
-from hapticsim.systems.grid_interpolation import GridInterpolator
+from hapticsim.systems.compensation.grid_compensator import GridCompensator
+from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 
 def planar_arm(theta):

@@ -4,7 +4,7 @@ weights that sum to 1, missing corners left out, a stated policy outside the gri
 import numpy as np
 import pytest
 
-from hapticsim.systems.grid_interpolation import GridInterpolator
+from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 ORIGIN = np.array([0.1, -0.2, -0.3])
 SPACING = 0.02

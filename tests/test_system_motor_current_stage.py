@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from hapticsim.systems.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
+from hapticsim.systems.control.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
 
 K = np.array([0.0603, 0.0603, 0.0603])  # N*m/A, the five-link paper's motors
 G = np.array([10.0, 10.7, 10.7])

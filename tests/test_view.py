@@ -2,7 +2,7 @@
 
 from pydrake.geometry import Meshcat
 
-from hapticsim.diagrams.five_link.viewer import view_five_link
+from hapticsim.diagrams.devices.five_link.viewer import view_five_link
 
 
 def test_view_shows_every_link_and_cleans_up_its_sliders(five_link_params, capsys):

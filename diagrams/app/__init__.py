@@ -1,0 +1,1 @@
+"""The applications: the command line, the report and the benchmarks."""

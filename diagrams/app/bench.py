@@ -1,0 +1,148 @@
+"""`hapticsim bench`: what the control loop and the closed-loop simulation cost here (a benchmark, not a test).
+
+Timings on a shared machine are noisy; every figure is a median over repetitions.
+"""
+
+import statistics
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from hapticsim.diagrams.control.config import ControllerConfig
+from hapticsim.diagrams.devices.five_link.controller import DESIRED_FORCE, make_five_link_controller
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+
+
+def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
+    """Wall time of one 1 kHz update of the whole five-link chain (every term on), in microseconds.
+
+    The controller runs alone on a moving encoder signal; one tick is what the hardware loop does:
+    a new encoder reading, the motor-current command computed from it, then the discrete updates
+    (filters, fault latch) of that instant, which reuse the values just computed.
+    """
+    params = load_five_link_parameters()
+    config = ControllerConfig(gravity=True, inertia=True, coriolis=True, friction=True)
+    controller = make_five_link_controller(params, config)
+    context = controller.CreateDefaultContext()
+    encoder = controller.GetInputPort(ENCODER_ANGLE)
+    controller.GetInputPort(DESIRED_FORCE).FixValue(context, np.array([1.0, 0.5, -0.5]))
+    current = controller.GetOutputPort(MOTOR_CURRENT)
+    home = params.home_configuration()
+    simulator = Simulator(controller, context)
+    encoder.FixValue(context, home)
+    simulator.Initialize()
+    h = config.period
+    samples = []
+    for k in range(1, warmup + ticks + 1):
+        theta = home + 0.05 * np.sin(2 * np.pi * 2.0 * k * h + np.array([0.0, 1.0, 2.0]))
+        start = time.perf_counter()
+        encoder.FixValue(context, theta)
+        current.Eval(context)
+        simulator.AdvanceTo(k * h)
+        samples.append(time.perf_counter() - start)
+    samples = np.array(samples[warmup:]) * 1e6
+    return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "ticks": ticks}
+
+
+def realtime_factor(scenario_name: str, repetitions: int = 3, duration: float = 5.0) -> dict:
+    """Simulated seconds per wall second of a closed-loop scenario (median).
+
+    One short run first, not counted: the first simulations of a process run markedly slower here.
+    """
+    name, scenario = load_scenario(scenario_name)
+    simulate(name, scenario, duration=1.0)
+    factors = [simulate(name, scenario, duration=duration).realtime_factor for _ in range(repetitions)]
+    return {"median": statistics.median(factors), "runs": factors, "scenario": name, "duration_s": duration}
+
+
+def grid_lookup_us(lookups: int = 20000) -> dict:
+    """Wall time of one GridInterpolator lookup (fast path) on the delta device's 20 mm workspace grid."""
+    from hapticsim.diagrams.devices.delta.grid import workspace_grid
+    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+    from hapticsim.diagrams.devices.delta.statics import gravity_balance_batch
+    from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
+
+    params = load_delta_parameters()
+    grid = workspace_grid(params, 0.02)
+    shape = tuple(grid.indices.max(axis=0) - grid.indices.min(axis=0) + 1)
+    low = grid.indices.min(axis=0)
+    valid = np.zeros(shape, bool)
+    values = np.zeros(shape + (4,))
+    _, torques, ok = gravity_balance_batch(params, grid.points)
+    cells = tuple((grid.indices - low).T)
+    valid[cells], values[cells] = ok, torques
+    interpolator = GridInterpolator(grid.origin_m + grid.spacing_m * low, grid.spacing_m, values, valid)
+    points = grid.points[np.random.default_rng(0).integers(0, grid.count, lookups)] + 0.009
+    samples = []
+    for p in points:
+        start = time.perf_counter()
+        interpolator(p)
+        samples.append(time.perf_counter() - start)
+    samples = np.array(samples) * 1e6
+    return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "lookups": lookups,
+            "vertices": int(grid.count)}
+
+
+def calibration_vertices_per_s(workers: int = 2, vertices: int = 8) -> dict:
+    """Procedure calibration throughput at the paper's durations (move 2 s, hold 1 s per vertex).
+
+    per_process: 1 / the median wall time of one vertex in a warm process (no start-up).
+    with_workers: a whole calibration of `vertices` vertices near home through `workers` processes, as a
+    user runs it, start-up of the workers included.
+    """
+    import tempfile
+    from pathlib import Path
+
+    from hapticsim.diagrams.devices.delta.inspection import home_position
+    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+    from hapticsim.diagrams.studies.calibration.procedure import (
+        ProcedureSettings,
+        VertexCalibrator,
+        calibrate_by_procedure,
+    )
+
+    params, settings = load_delta_parameters(), ProcedureSettings()
+    home = home_position(params)
+    calibrator = VertexCalibrator("delta", params, settings)
+    times = []
+    for k in range(3):
+        target = home + [0.02 * k, 0.0, 0.0]
+        start = time.perf_counter()
+        calibrator.calibrate(target + [0.0, 0.0, 0.02], target)
+        times.append(time.perf_counter() - start)
+    region = (home - 0.02, home + [0.02, 0.02, 0.0])  # 3 x 3 x 2 vertices around home, cut to `vertices`
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        grid = calibrate_by_procedure("delta", params, 0.02, Path(tmp) / "bench.npz", settings=settings,
+                                      workers=workers, region=region, max_vertices=vertices)
+        wall = time.perf_counter() - start
+    done = int((grid.done & grid.valid).sum())
+    return {"per_process": 1.0 / statistics.median(times), "with_workers": done / wall, "workers": workers,
+            "vertices": done, "simulated_s_per_vertex": settings.move_s + settings.hold_s}
+
+
+def run_bench(progress=print) -> dict:
+    progress("controller tick ...")
+    tick = controller_tick_us()
+    progress(f"  median {tick['median']:.1f} us, p99 {tick['p99']:.1f} us")
+    progress("closed-loop five-link simulation (five-link-hold) ...")
+    five_link = realtime_factor("five-link-hold")
+    progress(f"  {five_link['median']:.1f}x real time")
+    progress("closed-loop delta simulation with gravity compensation (delta-hold) ...")
+    delta = realtime_factor("delta-hold")
+    progress(f"  {delta['median']:.1f}x real time")
+    progress("grid lookup ...")
+    lookup = grid_lookup_us()
+    progress(f"  median {lookup['median']:.1f} us")
+    progress("procedure calibration (move 2 s, hold 1 s per vertex) ...")
+    calibration = calibration_vertices_per_s()
+    progress(f"  {calibration['per_process']:.2f} vertices/s per process, {calibration['with_workers']:.2f} "
+             f"vertices/s with {calibration['workers']} workers")
+    return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick,
+            "five_link_realtime_factor": five_link["median"],
+            "delta_realtime_factor": delta["median"], "grid_lookup_us": lookup,
+            "details": {"five_link": five_link, "delta": delta}}

@@ -1,0 +1,252 @@
+"""`hapticsim report`: the built-in devices evaluated as their papers do, in one HTML page.
+
+Runs the five-link evaluation (workspace, maximum force, bandwidth, resolution), the parasitic-force
+experiment and the delta device's passive-compensation optimization, and writes DIR/index.html with
+every figure and tables of hapticsim's figures beside the papers', plus DIR/report.json with all the
+numbers.
+"""
+
+import html
+import time
+from pathlib import Path
+
+from hapticsim.diagrams.common.files import write_atomically, write_json
+
+PAPER = "Design of a new five-link haptic device considering its dynamics"
+DELTA_PAPER = "Improving the Force Display of Haptic Device Based on Gravity Compensation for Surgical Robotics"
+
+
+class Progress:
+    """One line per step on stderr, with the elapsed time, so a long run shows where it is."""
+
+    def __init__(self, stream=None):
+        import sys
+
+        self._stream = stream or sys.stderr
+        self._start = time.monotonic()
+
+    def __call__(self, message: str) -> None:
+        print(f"[{time.monotonic() - self._start:6.1f} s] {message}", file=self._stream, flush=True)
+
+
+def _fmt(value, digits=3):
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, str, str]]:
+    """(quantity, paper, hapticsim, how it was obtained) for the report's table."""
+    ext = evaluation["workspace_m"]
+    best = evaluation["max_continuous_force_N"]
+    manip = evaluation["max_manipulability_force_N"]
+    bw = evaluation["bandwidth_Hz"]
+    cases = parasitic["cases"]
+    return [
+        ("Workspace (x, y, z)", "60 x 30 x 80 cm",
+         " x ".join(f"{100 * e:.0f}" for e in ext) + f" cm ({evaluation['workspace_volume_m3'] * 1e3:.0f} L)",
+         "reachable points within the joint limits and the singularity margin"),
+        ("Maximum continuous force, best point", "14 N",
+         f"{max(best.values()):.1f} N (" + ", ".join(f"{k} {v:.1f}" for k, v in best.items()) + ")",
+         "largest force per direction anywhere in the workspace, 5 A per channel, gravity compensated"),
+        ("Maximum force at maximum manipulability", "5-6 N per direction",
+         f"{min(manip.values()):.1f}-{max(manip.values()):.1f} N (" + ", ".join(f"{k} {v:.1f}" for k, v in manip.items()) + ")",
+         "at the configuration of largest |det J|"),
+        ("Force bandwidth (-3 dB)", "70 Hz (y)", ", ".join(f"{k} {_fmt(v)} Hz" for k, v in bw.items()),
+         "stepped sine on the clamped handle through the whole chain"),
+        ("Force resolution", "0.007 N (y)", f"{_fmt(evaluation['force_resolution_N'])} N",
+         "smallest command step giving a distinguishable measured step (12-bit DAC)"),
+        ("Parasitic force peak: none -> dynamics", "1.5 N -> 1.0 N",
+         f"{cases['none']['peak_N']:.2f} N -> {cases['dynamics']['peak_N']:.2f} N",
+         "linear stage dragging the handle along x, zero force commanded"),
+        ("Parasitic tail: none -> dynamics + Coulomb", "0.8 N -> 0.4 N",
+         f"{cases['none']['tail_N']:.2f} N -> {cases['dynamics+coulomb']['tail_N']:.2f} N",
+         "mean |F_x| at constant stage speed"),
+        ("Ringing with friction compensation", "appears (blamed on measurement delay)",
+         f"{cases['dynamics+coulomb']['ringing_N']:.3f} N (none: {cases['none']['ringing_N']:.3f} N)",
+         "oscillation of F_x about its mean in the tail"),
+    ]
+
+
+def delta_passive_rows(result: dict) -> list[tuple[str, str, str, str]]:
+    """(quantity, paper, hapticsim, how) for the delta device's passive compensation."""
+    chosen = result["chosen"]
+    return [
+        ("Reduction of the global maximum motor torque", "-79.98 % at f_n = 3.20 N (simulation)",
+         f"-{result['reduction_percent']:.2f} % at f_n = {chosen['f_n_N']:.2f} N",
+         "NSGA-II (pymoo) over f_n, objectives: max |M_a| over the 20 mm grid and |f_n|; chosen: least torque"),
+        ("Maximum motor torque, none / passive", "not printed",
+         f"{result['max_torque_none_Nm']:.3f} / {result['max_torque_passive_Nm']:.3f} N*m",
+         "minimum-norm torques (eq. (11)) over every reachable vertex"),
+        ("Counterweight (leverage 2)", "0.32 kg on the prototype",
+         f"{chosen['counterweight_kg']:.2f} kg", "m = leverage f_n / g, from eq. (12)"),
+    ]
+
+
+def delta_active_rows(study_delta: dict, study_five_link: dict, gravity: dict, display: dict) -> list:
+    """(quantity, paper, hapticsim, how) for the calibration-based compensation (Section 4, Section 5)."""
+    def chosen(study):
+        if study["chosen_spacing_m"] is None:
+            return "no spacing under 0.1 N"
+        return (f"{1000 * study['chosen_spacing_m']:.0f} mm: {study['chosen_max_deviation_N']:.3f} N, "
+                f"{study['chosen_vertices']} vertices")
+
+    twenty = dict(zip(study_delta["spacing_m"], study_delta["max_deviation_N"]))
+    cases = gravity["cases"]
+    torques = gravity["max_torques"]
+    return [
+        ("Grid spacing for a 0.1 N interpolation error (delta)", "20 mm: 0.097 N, 3023 vertices",
+         chosen(study_delta) + (f" (20 mm: {twenty[0.02]:.3f} N)" if 0.02 in twenty else ""),
+         "model calibration per spacing; largest error at cube centres, face centres and random points"),
+        ("Same, five-link device", "not in the papers", chosen(study_five_link), "same study"),
+        ("Calibrated maximum motor torque, none -> passive", "-45.43 %",
+         f"{gravity['max_torque_reduction_percent']:+.2f} % ({torques['max_torque_Nm']['none']:.3f} -> "
+         f"{torques['max_torque_Nm']['passive']:.3f} N*m; statics on 20 mm: "
+         f"{torques['statics_20mm']['reduction_percent']:+.2f} %)",
+         f"procedure calibration on a {1000 * torques['spacing_m']:.0f} mm grid "
+         f"({torques['vertices']} vertices), counterweight 0.32 kg (f_n = {torques['passive_force_N']:.2f} N)"),
+        ("Operator's required z force, no compensation", "> 8 N", f"{cases['none']['max_z_force_N']:.2f} N",
+         "OperatorHand: random smooth path through a 2000 N/m grasp, largest |F_z| of the hand"),
+        ("Same, passive", "-41.96 %", f"{gravity['passive_reduction_percent']:+.2f} % "
+         f"({cases['passive']['max_z_force_N']:.2f} N)", "counterweight mechanism, motors off"),
+        ("Same, combined (passive + grid)", "-94.98 %, < 0.49 N", f"{gravity['combined_reduction_percent']:+.2f} % "
+         f"({cases['combined']['max_z_force_N']:.2f} N)", "mechanism + procedure-calibrated 20 mm grid"),
+        ("Force display deviation, 6 N along z / x / y", "< 0.6 N",
+         " / ".join(f"{display['max_deviation_N'][a]:.3f}" for a in ("z", "x", "y")) + " N",
+         "platform clamped through a force sensor at a 20 mm cube's centre next to home, combined compensation"),
+    ]
+
+
+DELTA_ACTIVE_NOTES = [
+    "The procedure calibration drives the simulated device (delta-hold's friction, 4000-count motor encoders, "
+    "5 A current limit, 12-bit DAC) to each vertex with a handle-space PID, holds it, and averages the commanded "
+    "torques over the end of the hold; every vertex is an independent run, so calibrations run in parallel and "
+    "resume exactly (hapticsim calibrate --method procedure --resume --workers N).",
+    "The combined grid covers the region the operator's path and the force display use (plus one spacing); a "
+    "whole-workspace grid at 20 mm is 3046 vertices, about an hour on two workers at the paper's 2 s + 1 s per "
+    "vertex (hapticsim calibrate delta --method procedure --passive on).",
+    "The counterweight is the prototype's 0.32 kg at leverage 2 (f_n = 1.57 N); our device is heavier than "
+    "the prototype, so its passive share is smaller than the paper's.",
+]
+
+
+def _section(title: str, reference: str, rows, notes, figures: dict[str, str]) -> str:
+    table = "\n".join(
+        "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>" for row in rows
+    )
+    figs = "\n".join(
+        f'<figure><img src="{html.escape(name)}" alt="{html.escape(caption)}">'
+        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+        for caption, name in figures.items()
+    )
+    note_items = "\n".join(f"<li>{html.escape(n)}</li>" for n in notes)
+    return f"""<h2>{html.escape(title)}</h2>
+<p>Reference: <em>{html.escape(reference)}</em>.</p>
+<table><tr><th>Quantity</th><th>Paper</th><th>hapticsim</th><th>How</th></tr>
+{table}
+</table>
+<ul>{note_items}</ul>
+{figs}
+"""
+
+
+def render_html(sections: list[str]) -> str:
+    """The report page from rendered sections."""
+    body = "\n".join(sections)
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>hapticsim report</title>
+<style>
+body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
+table {{ border-collapse: collapse; width: 100%; }}
+td, th {{ border: 1px solid #ccc; padding: 4px 8px; text-align: left; vertical-align: top; }}
+th {{ background: #eee; }}
+figure {{ display: inline-block; margin: 1em 0.5em; max-width: 100%; }}
+img {{ max-width: 100%; }}
+figcaption {{ font-size: 90%; color: #555; }}
+</style></head><body>
+<h1>hapticsim beside the papers</h1>
+<p>Numbers in the hapticsim column come from the built-in device parameters (<code>hapticsim params
+five-link</code>, <code>hapticsim params delta</code>); all of them are in <code>report.json</code>.</p>
+{body}
+</body></html>
+"""
+
+
+def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None) -> Path:
+    """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html."""
+    from hapticsim.diagrams.devices.delta.grid import workspace_grid
+    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+    from hapticsim.diagrams.devices.delta.passive import PassiveDesign
+    from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
+    from hapticsim.diagrams.studies.evaluation.five_link import REPORT_NOTES, EvaluationSettings, evaluate_five_link
+    from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
+
+    settings = settings or EvaluationSettings()
+    progress = progress or Progress()
+    out = Path(out_dir)
+
+    evaluation = evaluate_five_link(settings=settings, out_dir=out, progress=progress)
+    progress("parasitic-force experiment ...")
+    parasitic = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out, progress=progress)
+    five_link_figures = {**evaluation["figures"], **parasitic.get("figures", {})}
+
+    progress("delta device: passive compensation (NSGA-II) ...")
+    delta = load_delta_parameters()
+    grid = workspace_grid(delta, 0.02)
+    optimization = passive.optimize(delta, grid)
+    passive.plot_pareto(optimization, out / "delta_pareto.png")
+    passive.plot_delta_comparison(delta, grid, PassiveDesign(optimization["chosen"]["f_n_N"]),
+                                  out / "delta_passive.png")
+    delta_figures = {"Delta: Pareto front of the passive compensation (Fig. 5)": str(out / "delta_pareto.png"),
+                     "Delta: z force and maximum motor torque, none against passive (Fig. 6)":
+                         str(out / "delta_passive.png")}
+
+    from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+    from hapticsim.diagrams.studies.evaluation import gravity_compensation
+    from hapticsim.diagrams.studies.evaluation.grid_study import grid_study, plot_grid_study
+
+    progress("grid-spacing study, delta and five-link ...")
+    # The delta study from 10 mm: 5 mm alone takes most of a minute and is far under the threshold.
+    study_delta = grid_study(delta, (0.01, 0.015, 0.02, 0.025, 0.03, 0.04), device="delta")
+    study_five_link = grid_study(load_five_link_parameters(), device="five-link")
+    plot_grid_study(study_delta, out / "grid_study_delta.png")
+    plot_grid_study(study_five_link, out / "grid_study_five_link.png")
+    experiments = experiment_settings or gravity_compensation.ExperimentSettings()
+    calibration_dir = out / "calibration"
+    gravity = gravity_compensation.gravity_compensation_experiment(calibration_dir, experiments, progress=progress)
+    display = gravity_compensation.force_display_experiment(calibration_dir, experiments, progress=progress)
+    active_figures = {
+        "Grid spacing study, delta (Fig. 8)": str(out / "grid_study_delta.png"),
+        "Grid spacing study, five-link": str(out / "grid_study_five_link.png"),
+        "Calibrated maximum motor torques, none against passive (Fig. 10)": gravity["figures"]["torques"],
+        "Operator's z force along a random path: none, passive, combined (Fig. 11)":
+            gravity["figures"]["manipulation"],
+        "Force display with combined compensation (Fig. 12)": display["figures"]["force_display"],
+    }
+
+    def names(figures):
+        return {caption: Path(path).name for caption, path in figures.items()}
+
+    sections = [
+        _section("Five-link device", PAPER, comparison_rows(evaluation, parasitic), REPORT_NOTES,
+                 names(five_link_figures)),
+        _section("Delta-like device: passive gravity compensation", DELTA_PAPER, delta_passive_rows(optimization),
+                 [f"Workspace: {grid.count} vertices on a 20 mm grid (paper: 3023). The paper prints no "
+                  "dimensions or masses; every delta parameter is chosen (diagrams/delta/default_parameters.yaml).",
+                  "The mechanism's own mass is not in this statics: the paper has the pantographs balanced by "
+                  "their own weight."],
+                 names(delta_figures)),
+        _section("Delta-like device: calibration-based gravity compensation", DELTA_PAPER,
+                 delta_active_rows(study_delta, study_five_link, gravity, display), DELTA_ACTIVE_NOTES,
+                 {caption: str(Path(path).relative_to(out)) for caption, path in active_figures.items()}),
+    ]
+    write_json(out / "report.json", {"evaluation": evaluation, "parasitic_force": parasitic,
+                                     "delta_passive": optimization,
+                                     "grid_study": {"delta": study_delta, "five-link": study_five_link},
+                                     "gravity_compensation": gravity, "force_display": display})
+    page = render_html(sections)
+    path = write_atomically(out / "index.html", lambda tmp: tmp.write_text(page))
+    progress(f"wrote {path}")
+    return path

@@ -1,0 +1,30 @@
+"""The five-link device's force-control diagram: the generic chain (diagrams/controller.py) with
+T = J(theta)^T and the five-link model's N, M and C theta_dot."""
+
+from pydrake.systems.framework import Diagram
+
+from hapticsim.diagrams.control.config import ControllerConfig
+from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, FAULT, make_force_controller
+from hapticsim.diagrams.control.grid_gravity import grid_gravity_compensator
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
+
+__all__ = ["DESIRED_FORCE", "FAULT", "make_five_link_controller"]
+
+
+def make_five_link_controller(
+    params: FiveLinkParameters, config: ControllerConfig, model: FiveLinkModel | None = None
+) -> Diagram:
+    """Inputs encoder_angle (3, rad), desired_force (3, N, base frame); outputs motor_current (3, A), fault."""
+    model = model or FiveLinkModel(params)
+    grid = grid_gravity_compensator(config, "five-link", params, passive=False, num_motors=3,
+                                    position_of=model.handle_position,
+                                    force_to_torque=lambda theta: model.jacobian(theta).T,
+                                    model_gravity=model.gravity_torque)
+    return make_force_controller(
+        "five_link_controller", config, num_motors=3,
+        force_to_torque=lambda theta: model.jacobian(theta).T,
+        gravity_torque=model.gravity_torque, mass_matrix=model.mass_matrix, coriolis=model.coriolis,
+        reflected_inertia=model.rotor_inertia_reflected(), torque_constant=params.K, gear_ratio=params.G,
+        grid_gravity=grid,
+    )

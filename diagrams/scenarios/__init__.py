@@ -1,0 +1,1 @@
+"""Scenarios: the typed Scenario dataclass, the built-in scenarios and command-line overrides."""

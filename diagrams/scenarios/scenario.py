@@ -1,0 +1,172 @@
+"""Scenarios: a typed dataclass per run, loaded from YAML; the built-in ones live in builtin_scenarios.yaml.
+
+Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}` or `!DriverStub
+{...}`) and the test bed (`!Free {}`, `!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand
+{...}`, fields and units in diagrams/test_beds.py). Unknown keys are refused.
+"""
+
+import copy
+import dataclasses
+import math
+import re
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.parameter_files import first_line
+from hapticsim.diagrams.control.config import ControllerConfig
+from hapticsim.diagrams.devices.registry import DEVICES
+from hapticsim.diagrams.test_beds.beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, OperatorHand, TestBed
+from hapticsim.hardware.driver_stub import DriverStub
+from hapticsim.hardware.simulated_device import SimulatedDevice
+from hapticsim.hardware.station import Backend
+
+_EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
+@dataclass
+class Scenario:
+    """One run of a device with its controller, station back-end and test bed."""
+
+    device: str = "five-link"  # which device ("five-link" or "delta")
+    parameters: str = ""  # device parameter file (YAML), "" for the built-in defaults
+    initial_q: list[float] = field(default_factory=list)  # rad, five-link joint angles at t = 0; [] for home
+    initial_position: list[float] = field(default_factory=list)  # m, delta platform position at t = 0; [] for home
+    duration: float = 5.0  # s, simulated time
+    passive_compensation: bool = False  # delta: the counterweight mechanism (Section 3) in the plant and the model
+    random_seed: int = 0  # seeds every random element of the run
+    desired_force: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # N, base frame
+    desired_force_start: float = 0.0  # s, when desired_force is switched on (zero before)
+    # Hz; 0: desired_force is held from desired_force_start; > 0: the command is the sine
+    # desired_force * sin(2 pi f (t - desired_force_start)) from then on (below the controller's Nyquist)
+    desired_force_frequency_hz: float = 0.0
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    backend: Backend = field(default_factory=SimulatedDevice)
+    test_bed: TestBed = field(default_factory=Free)
+
+    def validate(self, name="scenario") -> "Scenario":
+        try:
+            if self.device not in DEVICES:
+                raise ValueError(f"device must be one of {', '.join(DEVICES)} (got {self.device!r})")
+            if self.initial_q and len(self.initial_q) != 3:
+                raise ValueError(f"initial_q needs 3 angles (got {len(self.initial_q)})")
+            if self.initial_position and len(self.initial_position) != 3:
+                raise ValueError(f"initial_position needs 3 coordinates in m (got {len(self.initial_position)})")
+            if not (self.duration > 0 and math.isfinite(self.duration)):
+                raise ValueError(f"duration must be positive (got {self.duration} s)")
+            if len(self.desired_force) != 3 or not all(math.isfinite(f) for f in self.desired_force):
+                raise ValueError(f"desired_force needs 3 finite values in N (got {self.desired_force})")
+            self.controller.validate("controller")
+            nyquist = 0.5 / self.controller.period
+            if not (math.isfinite(self.desired_force_frequency_hz) and 0 <= self.desired_force_frequency_hz < nyquist):
+                raise ValueError(
+                    f"desired_force_frequency_hz must lie in [0, {nyquist:g}) Hz, below the controller's "
+                    f"Nyquist frequency (got {self.desired_force_frequency_hz})"
+                )
+            if isinstance(self.backend, SimulatedDevice):
+                self.backend.validate()
+                if abs(self.backend.time_step - self.controller.period) > 1e-12:
+                    raise ValueError(
+                        "backend.time_step must equal controller.period (the plant steps once per "
+                        f"control period; got {self.backend.time_step} and {self.controller.period})"
+                    )
+            if isinstance(self.test_bed, SENSOR_TEST_BEDS):
+                self.test_bed.validate()
+                if not isinstance(self.backend, SimulatedDevice):
+                    raise ValueError(
+                        f"a {type(self.test_bed).__name__} test bed needs the SimulatedDevice backend"
+                    )
+        except ValueError as error:
+            raise UserInputError(f"{name}: {error}") from None
+        return self
+
+
+def builtin_scenarios_text() -> str:
+    return resources.files(__package__).joinpath("builtin_scenarios.yaml").read_text()
+
+
+def builtin_scenario_names() -> list[str]:
+    # compose() reads the structure without constructing the tagged values.
+    return [key.value for key, _ in yaml.compose(builtin_scenarios_text()).value]
+
+
+def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
+    """(name, scenario) for a built-in name or a YAML file; validated."""
+    names = builtin_scenario_names()
+    if name_or_path in names:
+        scenario = yaml_load_typed(schema=Scenario, data=builtin_scenarios_text(), child_name=name_or_path)
+        return name_or_path, scenario.validate(name_or_path)
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        raise UserInputError(
+            f"unknown scenario {name_or_path!r}: give a built-in name ({', '.join(names)}) or a .yaml file"
+        )
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise UserInputError(f"cannot read scenario file {path}: {error.strerror}") from None
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=text)
+    except Exception as error:  # the loader raises several types; all mean a malformed file
+        raise UserInputError(f"{path}: {first_line(error)}") from None
+    return path.stem, scenario.validate(str(path))
+
+
+def apply_overrides(scenario: Scenario, assignments: list[str]) -> Scenario:
+    """A copy of scenario with `dotted.key=value` assignments applied (values parsed as YAML)."""
+    scenario = copy.deepcopy(scenario)
+    for assignment in assignments:
+        key, sep, text = assignment.partition("=")
+        if not sep or not key:
+            raise UserInputError(f"--set needs key=value (got {assignment!r})")
+        *parents, leaf = key.split(".")
+        target = scenario
+        for part in parents:
+            if not dataclasses.is_dataclass(target) or not hasattr(target, part):
+                raise UserInputError(f"--set {key}: unknown scenario key {part!r}")
+            target = getattr(target, part)
+        if not dataclasses.is_dataclass(target) or leaf not in {f.name for f in dataclasses.fields(target)}:
+            raise UserInputError(f"--set {key}: unknown scenario key {leaf!r}")
+        value = yaml.safe_load(text)
+        old = getattr(target, leaf)
+        numeric = isinstance(old, (int, float)) and not isinstance(old, bool)
+        if numeric and isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(text.strip()):
+            value = float(text)  # YAML 1.1 reads 1e5 or 2.0e5 (no exponent sign, or no dot) as a string
+        if isinstance(old, bool):
+            ok = isinstance(value, bool)
+        elif isinstance(old, (int, float)):
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+            value = type(old)(value) if ok and not (isinstance(old, int) and value != int(value)) else value
+        elif isinstance(old, list):
+            ok = isinstance(value, list)
+        elif isinstance(old, str):
+            ok, value = True, str(value)
+        else:
+            ok = False
+        if not ok:
+            raise UserInputError(
+                f"--set {key}: expected a value like {old!r}, got {text!r}"
+            )
+        setattr(target, leaf, value)
+    return scenario.validate("scenario after --set")
+
+
+def with_backend(scenario: Scenario, backend: str | None) -> Scenario:
+    """scenario with its station back-end replaced by "sim" or "stub" (None keeps it)."""
+    if backend is None:
+        return scenario
+    scenario = copy.deepcopy(scenario)
+    if backend == "sim" and not isinstance(scenario.backend, SimulatedDevice):
+        scenario.backend = SimulatedDevice(time_step=scenario.controller.period)
+    elif backend == "stub" and not isinstance(scenario.backend, DriverStub):
+        scenario.backend = DriverStub()
+        scenario.test_bed = Free()  # a stub has no plant for a test bed to hold
+    return scenario.validate(f"scenario with --backend {backend}")
+
+
+__all__ = ["Scenario", "load_scenario", "apply_overrides", "with_backend", "builtin_scenario_names",
+           "ForceClamp", "Free", "LinearStage", "OperatorHand"]

@@ -1,0 +1,256 @@
+"""Builds a scenario's diagram (station + controller + test bed + loggers) and simulates it.
+
+`simulate(scenario)` returns a SimulationLog; the command line, tests and notebooks all go through it.
+"""
+
+import gc
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.systems.analysis import InitializeParams, Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold
+from pydrake.trajectories import PiecewisePolynomial
+
+from hapticsim.diagrams.common import metrics
+from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, FAULT
+from hapticsim.diagrams.devices.registry import DeviceBinding, device_binding
+from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.diagrams.test_beds import stage_metrics
+from hapticsim.diagrams.test_beds.beds import SENSOR_TEST_BEDS, ForceClamp, LinearStage, OperatorHand
+from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
+from hapticsim.hardware.station import Station, make_station
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
+
+FORCE_SETTLING_TIME = 0.5  # s, force errors count from here on (the transient of the step is over)
+
+
+@dataclass
+class BuiltScenario:
+    """A scenario's diagram and the handles needed to start it and read its logs."""
+
+    name: str
+    scenario: Scenario
+    diagram: object
+    station: Station
+    controller: object
+    device: DeviceBinding
+    model: object  # the device's controller-side model
+    initial_configuration: np.ndarray  # five-link: joint angles (rad); delta: platform position (m)
+    loggers: dict = field(default_factory=dict)
+
+
+@dataclass
+class SimulationLog:
+    """Sampled signals of one run (one row per control period) and its cost."""
+
+    name: str
+    scenario: Scenario
+    time: np.ndarray  # s
+    signals: dict[str, np.ndarray]  # name -> (N, size) array, see build_scenario for the names
+    wall_time_s: float
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return float(self.time[-1] / self.wall_time_s) if self.wall_time_s > 0 else float("inf")
+
+
+class _SineForce(LeafSystem):
+    """force * sin(2 pi f (t - start)) from start on, zero before (N, 3); a function of time alone."""
+
+    def __init__(self, force, frequency_hz, start):
+        super().__init__()
+        self._force, self._w, self._start = np.asarray(force, dtype=float), 2 * np.pi * frequency_hz, start
+        self.DeclareVectorOutputPort("force", 3, self._calc, prerequisites_of_calc={self.time_ticket()})
+
+    def _calc(self, context, output):
+        t = context.get_time() - self._start
+        output.SetFromVector(self._force * np.sin(self._w * t) if t >= 0 else np.zeros(3))
+
+
+def _desired_force_source(scenario: Scenario):
+    force = np.asarray(scenario.desired_force, dtype=float)
+    if scenario.desired_force_frequency_hz > 0:
+        return _SineForce(force, scenario.desired_force_frequency_hz, scenario.desired_force_start)
+    if scenario.desired_force_start <= 0:
+        return ConstantVectorSource(force)
+    # Zero until desired_force_start, then the force. A zero-order hold keeps each segment's first
+    # sample and holds the last segment beyond its end, so the force needs a segment of its own.
+    start = scenario.desired_force_start
+    samples = np.column_stack([np.zeros(3), force, force])
+    return TrajectorySource(PiecewisePolynomial.ZeroOrderHold([0.0, start, start + 1.0], samples))
+
+
+def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario:
+    """Composes station + controller + desired-force source + loggers for a scenario of any device.
+
+    Logged signals: encoder_angle (rad), motor_current (A), desired_force (N), fault; with the
+    simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), with a force
+    clamp, a linear stage or an operator's hand sensor_force (N, the force the handle exerts on the
+    sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
+    its start), and with an operator's hand hand_position (m, the hand's point).
+    """
+    device = device_binding(scenario.device)
+    try:
+        params = device.load_parameters(scenario.parameters or None)
+        model = device.make_model(params, scenario)
+        initial = device.initial_configuration(params, model, scenario)
+    except UserInputError as error:
+        raise UserInputError(f"scenario {name}: {error}") from None
+    period = scenario.controller.period
+    handle_start = device.handle_start(model, initial)
+
+    builder = DiagramBuilder()
+    try:
+        add_mechanism = device.mechanism(params, scenario, getattr(scenario.backend, "time_step", period),
+                                         handle_start)
+        controller = device.controller(params, scenario.controller, model)
+    except ValueError as error:
+        raise UserInputError(f"scenario {name}: {error}") from None
+    station = make_station(
+        scenario.backend,
+        num_motors=device.num_motors,
+        control_period=period,
+        add_mechanism=add_mechanism,
+        initial_angles=device.initial_motor_angles(params, initial),
+    )
+    builder.AddSystem(station.diagram)
+    builder.AddSystem(controller)
+    source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
+    builder.Connect(station.diagram.GetOutputPort(ENCODER_ANGLE), controller.GetInputPort(ENCODER_ANGLE))
+    builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
+    builder.Connect(source.get_output_port(), controller.GetInputPort(DESIRED_FORCE))
+
+    def log(port, signal):
+        # Log what the loop saw at each tick: a sample-and-hold taken with the tick's own updates, so
+        # the log reads a state and never makes the controller chain recompute for the logger.
+        sample = builder.AddNamedSystem(f"sample_{signal}", ZeroOrderHold(period, port.size()))
+        builder.Connect(port, sample.get_input_port())
+        loggers[signal] = LogVectorOutput(sample.get_output_port(), builder, publish_period=period)
+
+    loggers = {}
+    log(station.diagram.GetOutputPort(ENCODER_ANGLE), "encoder_angle")
+    log(controller.GetOutputPort(MOTOR_CURRENT), "motor_current")
+    log(controller.GetOutputPort(FAULT), "fault")
+    log(source.get_output_port(), "desired_force")
+    if station.mechanism is not None:
+        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state"), "plant_state")
+        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "joint_torque"), "joint_torque")
+        if isinstance(scenario.test_bed, SENSOR_TEST_BEDS):
+            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "sensor_force"), "sensor_force")
+        if isinstance(scenario.test_bed, LinearStage):
+            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "stage_state"), "stage_state")
+        if isinstance(scenario.test_bed, OperatorHand):
+            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "hand_position"), "hand_position")
+        if meshcat is not None:
+            MeshcatVisualizer.AddToBuilder(
+                builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
+            )
+    diagram = builder.Build()
+    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, loggers)
+
+
+def initial_context(built: BuiltScenario):
+    """A context with the device at rest at its initial configuration, loops closed (the encoders read
+    the plant state)."""
+    diagram = built.diagram
+    context = diagram.CreateDefaultContext()
+    diagram.SetRandomContext(context, RandomGenerator(built.scenario.random_seed))
+    mechanism = built.station.mechanism
+    if mechanism is not None:
+        plant = mechanism.plant
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        elements = mechanism.device_elements
+        plant.SetPositions(plant_context, built.device.consistent_positions(plant, elements,
+                                                                             built.initial_configuration))
+        plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
+        settle_amplifiers(built.station.diagram, context)
+    # Run the initialization events now (a driver's first encoder read, filters' first samples), so
+    # the loggers' sample-and-holds can start from the signals' values at t = 0 rather than from zero.
+    diagram.ExecuteInitializationEvents(context)
+    for signal in built.loggers:
+        sample = diagram.GetSubsystemByName(f"sample_{signal}")
+        sample_context = sample.GetMyMutableContextFromRoot(context)
+        sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
+    return context
+
+
+def simulate(name: str, scenario: Scenario, *, duration: float | None = None, meshcat=None) -> SimulationLog:
+    """Runs the scenario (for `duration` s, default the scenario's) and returns its log."""
+    built = build_scenario(name, scenario, meshcat)
+    context = initial_context(built)
+    simulator = Simulator(built.diagram, context)
+    if meshcat is not None:
+        simulator.set_target_realtime_rate(1.0)
+    simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # done in initial_context
+    end = scenario.duration if duration is None else duration
+    start = time.perf_counter()
+    # The loop allocates many short-lived objects that reference counting frees; a cyclic collection
+    # pass in the middle of it is pure overhead (about 6 % of a run).
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        simulator.AdvanceTo(end)
+    finally:
+        if collecting:
+            gc.enable()
+    wall = time.perf_counter() - start
+    return _collect(built, context, wall)
+
+
+def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
+    signals = {}
+    times = None
+    for signal, logger in built.loggers.items():
+        data = logger.FindLog(context)
+        times = data.sample_times() if times is None else times
+        signals[signal] = data.data().T.copy()
+    mechanism, device = built.station.mechanism, built.device
+    if mechanism is not None:
+        plant, elements = mechanism.plant, mechanism.device_elements
+        q = signals.pop("plant_state")[:, : plant.num_positions()]
+        signals["joint_angle"] = np.array([device.true_motor_angles(plant, elements, row) for row in q])
+        signals["handle_position"] = np.array([
+            device.true_handle_position(elements, built.model, row, motors)
+            for row, motors in zip(q, signals["joint_angle"])])
+    else:
+        # A stub has no true state: the handle as measured.
+        signals["handle_position"] = np.array([device.measured_handle_position(built.model, motors)
+                                               for motors in signals["encoder_angle"]])
+    return SimulationLog(built.name, built.scenario, np.asarray(times), signals, wall)
+
+
+def summarize(log: SimulationLog) -> dict:
+    """The summary JSON of a run: scenario, duration, real-time factor and the scenario's metrics."""
+    out = {
+        "scenario": log.name,
+        "duration_s": float(log.time[-1]),
+        "realtime_factor": log.realtime_factor,
+        "backend": "sim" if isinstance(log.scenario.backend, SimulatedDevice) else "stub",
+        "max_abs_current_A": float(np.abs(log.signals["motor_current"]).max()),
+        "fault": bool(log.signals["fault"].max() > 0),
+    }
+    if isinstance(log.scenario.test_bed, ForceClamp):
+        out["desired_force_N"] = list(map(float, log.scenario.desired_force))
+        # Undefined (null) for a run that ends before the force has settled.
+        out["force_error_N"] = (
+            metrics.force_error(log.time, log.signals["sensor_force"], log.signals["desired_force"],
+                                after=FORCE_SETTLING_TIME)
+            if log.time[-1] >= FORCE_SETTLING_TIME else None
+        )
+    elif isinstance(log.scenario.test_bed, OperatorHand):
+        # What the operator had to apply: the hand's force on the handle, largest per axis once it moves.
+        moving = log.time >= log.scenario.test_bed.start_time
+        hand_force = -log.signals["sensor_force"][moving]
+        out["max_hand_force_N"] = np.abs(hand_force).max(axis=0).tolist() if hand_force.size else None
+    elif isinstance(log.scenario.test_bed, LinearStage):
+        # The parasitic force (Fig. 10): peak_N, tail_N, ringing_N (null where the run is too short).
+        out.update(stage_metrics.stage_metrics(log.time, log.signals["sensor_force"], log.scenario.test_bed))
+    else:
+        out["handle_drift_m"] = metrics.handle_drift(log.signals["handle_position"])
+    return out

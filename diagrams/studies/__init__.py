@@ -1,0 +1,1 @@
+"""Studies over simulations and models: the papers' evaluations and experiments, optimization, calibration."""

@@ -1,0 +1,1 @@
+"""LeafSystems that compensate the device: dynamics (gravity, inertia, friction), friction model, calibration grids."""
