@@ -1,7 +1,8 @@
 """The `hapticsim` command line: a thin layer over the library.
 
-Each subcommand parses its flags, calls library functions and prints. A UserInputError (or a bad flag)
-becomes one line on stderr and exit status 2; nothing else is caught.
+Each subcommand parses its flags, calls library functions and prints. A bad flag, and the ValueError with
+which the library refuses input (InputFileError for a file), becomes one line on stderr and exit status
+2; nothing else is caught.
 """
 
 import argparse
@@ -11,8 +12,6 @@ import sys
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
-
 DEVICES = ("five-link", "delta")
 
 
@@ -20,7 +19,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse, but a usage mistake is one line, like every other user error."""
 
     def error(self, message):
-        raise UserInputError(message)
+        raise ValueError(message)
 
 
 def _floats(text: str, count: int, name: str) -> np.ndarray:
@@ -28,9 +27,9 @@ def _floats(text: str, count: int, name: str) -> np.ndarray:
     try:
         values = np.array([float(x) for x in parts])
     except ValueError:
-        raise UserInputError(f"{name} must be {count} comma-separated numbers (got {text!r})") from None
+        raise ValueError(f"{name} must be {count} comma-separated numbers (got {text!r})") from None
     if values.size != count or not np.all(np.isfinite(values)):
-        raise UserInputError(f"{name} must be {count} comma-separated finite numbers (got {text!r})")
+        raise ValueError(f"{name} must be {count} comma-separated finite numbers (got {text!r})")
     return values
 
 
@@ -42,7 +41,7 @@ def _device_parameters(device: str, path):
         return load_five_link_parameters(path)
     if device == "delta":
         return load_delta_parameters(path)
-    raise UserInputError(f"unknown device {device!r}; choose from {', '.join(DEVICES)}")
+    raise ValueError(f"unknown device {device!r}; choose from {', '.join(DEVICES)}")
 
 
 def _emit(result: dict, json_path) -> int:
@@ -61,7 +60,7 @@ def cmd_inspect(args) -> int:
         from hapticsim.diagrams.devices.delta.inspection import format_delta_inspection, inspect_delta
 
         if args.q is not None:
-            raise UserInputError("the delta device is inspected at a platform position: use --p X,Y,Z")
+            raise ValueError("the delta device is inspected at a platform position: use --p X,Y,Z")
         p = _floats(args.p, 3, "--p") if args.p is not None else None
         report = inspect_delta(params, p, allow_unreachable=args.json, passive=args.passive == "on")
         print(json.dumps(report, indent=2) if args.json else format_delta_inspection(report))
@@ -69,7 +68,7 @@ def cmd_inspect(args) -> int:
     from hapticsim.diagrams.devices.five_link.inspection import format_inspection, inspect_five_link
 
     if args.p is not None:
-        raise UserInputError("the five-link device is inspected at joint angles: use --q T1,T2,T3")
+        raise ValueError("the five-link device is inspected at joint angles: use --q T1,T2,T3")
     q = _floats(args.q, 3, "--q") if args.q is not None else None
     report = inspect_five_link(params, q)
     print(json.dumps(report, indent=2) if args.json else format_inspection(report))
@@ -105,7 +104,7 @@ def cmd_simulate(args) -> int:
     name, scenario = load_scenario(args.scenario)
     scenario = with_backend(apply_overrides(scenario, args.set or []), args.backend)
     if args.duration is not None and not args.duration > 0:
-        raise UserInputError(f"--duration must be positive (got {args.duration})")
+        raise ValueError(f"--duration must be positive (got {args.duration})")
     meshcat = None
     if args.meshcat:
         from pydrake.geometry import Meshcat
@@ -161,17 +160,17 @@ def cmd_calibrate(args) -> int:
     )
 
     if not args.spacing > 0:
-        raise UserInputError(f"--spacing must be positive (got {args.spacing} m)")
+        raise ValueError(f"--spacing must be positive (got {args.spacing} m)")
     if args.workers < 1:
-        raise UserInputError(f"--workers must be at least 1 (got {args.workers})")
+        raise ValueError(f"--workers must be at least 1 (got {args.workers})")
     if args.passive == "on" and args.device != "delta":
-        raise UserInputError("--passive on is the delta device's counterweight mechanism")
+        raise ValueError("--passive on is the delta device's counterweight mechanism")
     params = _device_parameters(args.device, args.params)
     out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
     progress = Progress()
     if args.method == "model":
         if args.resume or args.workers != 1 or args.passive == "on":
-            raise UserInputError("--resume, --workers and --passive are options of --method procedure")
+            raise ValueError("--resume, --workers and --passive are options of --method procedure")
         progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
         calibrate = calibrate_delta_by_model if args.device == "delta" else calibrate_five_link_by_model
         grid = calibrate(params, args.spacing)
@@ -230,11 +229,11 @@ def cmd_grid(args) -> int:
         print("\n".join(f"{key:12s} {value}" for key, value in info.items()))
         return 0
     if args.p is None:
-        raise UserInputError("grid query needs --p X,Y,Z")
+        raise ValueError("grid query needs --p X,Y,Z")
     p = _floats(args.p, 3, "--p")
     result = GridInterpolator(grid.origin_m, grid.spacing_m, grid.forces_N, grid.valid, policy="none").lookup(p)
     if result.value is None:
-        raise UserInputError(f"p = {p.tolist()} m is outside the grid or in a cell without a valid vertex")
+        raise ValueError(f"p = {p.tolist()} m is outside the grid or in a cell without a valid vertex")
     answer = {"force_N": result.value.tolist(), "weights": result.weights.tolist(),
               "valid_vertices": [v.tolist() for v, ok in zip(result.vertices, result.valid) if ok]}
     if args.json:
@@ -254,7 +253,7 @@ def cmd_grid_study(args) -> int:
     spacings = default_spacings(args.device) if args.spacings is None else tuple(
         _floats(args.spacings, len(args.spacings.split(",")), "--spacings"))
     if min(spacings) <= 0:
-        raise UserInputError(f"--spacings must be positive (got {list(spacings)})")
+        raise ValueError(f"--spacings must be positive (got {list(spacings)})")
     result = grid_study(params, spacings, progress=Progress(), device=args.device)
     figure = Path(args.out or "out/grid-study") / "grid_study.png"
     plot_grid_study(result, figure)
@@ -287,7 +286,7 @@ def cmd_experiment(args) -> int:
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
     if args.grid or args.workers is not None:
-        raise UserInputError("--grid and --workers are options of the delta experiments")
+        raise ValueError("--grid and --workers are options of the delta experiments")
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
                                  progress=Progress())
@@ -301,7 +300,7 @@ def _delta_experiment(args) -> int:
     settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
     if args.workers is not None:
         if args.workers < 1:
-            raise UserInputError(f"--workers must be at least 1 (got {args.workers})")
+            raise ValueError(f"--workers must be at least 1 (got {args.workers})")
         settings.workers = args.workers
     if args.grid:
         from hapticsim.diagrams.common.grid_file import load_grid
@@ -442,7 +441,7 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return args.run(args)
-    except UserInputError as error:
+    except ValueError as error:
         print(f"hapticsim: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,9 +1,11 @@
-"""The one exception type for mistakes a user can fix (bad files, bad flags, out-of-range input).
+"""How hapticsim reports input it refuses.
 
-The command line prints such an error as a single line and exits non-zero; anything else that escapes
-is a defect of hapticsim and keeps its traceback.
+Library code raises ValueError with a message that names what is wrong. The loaders of the files a user
+writes (scenario, parameter and grid files) raise InputFileError, whose message also names the file.
+Only the command line turns either into one line on stderr and exit status 2; any other exception is
+a defect of hapticsim and keeps its traceback.
 """
 
 
-class UserInputError(ValueError):
-    """Input from a user (file, flag, value) that hapticsim refuses; the message names what is wrong."""
+class InputFileError(ValueError):
+    """A file a user gave (scenario, parameters, calibration grid) that cannot be read or is malformed."""

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.files import write_atomically
 
 FORMAT = "hapticsim-calibration-grid"
@@ -92,9 +92,9 @@ def load_grid(path, *, device: str | None = None, fingerprint: str | None = None
     try:
         with np.load(path, allow_pickle=False) as data:
             if str(data["format"]) != FORMAT:
-                raise UserInputError(f"{path} is not a hapticsim calibration grid (format {str(data['format'])!r})")
+                raise InputFileError(f"{path} is not a hapticsim calibration grid (format {str(data['format'])!r})")
             if int(data["version"]) != VERSION:
-                raise UserInputError(f"{path}: grid file version {int(data['version'])}, this hapticsim reads {VERSION}")
+                raise InputFileError(f"{path}: grid file version {int(data['version'])}, this hapticsim reads {VERSION}")
             grid = CalibrationGrid(
                 device=str(data["device"]), fingerprint=str(data["fingerprint"]), method=str(data["method"]),
                 settings=json.loads(str(data["settings"])), origin_m=np.array(data["origin_m"], dtype=float),
@@ -104,16 +104,16 @@ def load_grid(path, *, device: str | None = None, fingerprint: str | None = None
             )
             shape = tuple(int(n) for n in data["shape"])
     except FileNotFoundError:
-        raise UserInputError(f"no grid file {path}") from None
-    except UserInputError:
+        raise InputFileError(f"no grid file {path}") from None
+    except InputFileError:
         raise
     except (zipfile.BadZipFile, KeyError, ValueError, EOFError, OSError) as error:
-        raise UserInputError(f"{path} is truncated or corrupted ({type(error).__name__})") from None
+        raise InputFileError(f"{path} is truncated or corrupted ({type(error).__name__})") from None
     if (grid.shape != shape or grid.forces_N.shape != shape + (3,) or grid.torques_Nm.shape[:3] != shape
             or grid.done.shape != shape or grid.origin_m.shape != (3,) or not grid.spacing_m > 0):
-        raise UserInputError(f"{path} is corrupted: its arrays do not agree with its shape {shape}")
+        raise InputFileError(f"{path} is corrupted: its arrays do not agree with its shape {shape}")
     if device is not None and grid.device != device:
-        raise UserInputError(f"{path} is a grid of the {grid.device} device, not of the {device} device")
+        raise InputFileError(f"{path} is a grid of the {grid.device} device, not of the {device} device")
     if fingerprint is not None:
         require_fingerprint(grid, path, fingerprint)
     return grid
@@ -122,6 +122,6 @@ def load_grid(path, *, device: str | None = None, fingerprint: str | None = None
 def require_fingerprint(grid: CalibrationGrid, path, fingerprint: str) -> None:
     """Refuses (one line) a grid calibrated with another parameter set than `fingerprint` names."""
     if grid.fingerprint != fingerprint:
-        raise UserInputError(
+        raise InputFileError(
             f"{path} was calibrated with other parameters (fingerprint {grid.fingerprint}, these are {fingerprint})"
         )

@@ -8,13 +8,13 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
 
-from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.errors import InputFileError
 
 
 def load_parameters(schema, defaults_text: str, path: str | Path | None = None):
     """schema loaded from defaults_text (every field required), overridden by the file at path, validated.
 
-    A missing file, malformed YAML or an unknown key is a UserInputError naming the file.
+    A missing file, malformed YAML or an unknown key is an InputFileError naming the file.
     """
     defaults = yaml_load_typed(schema=schema, data=defaults_text, allow_schema_with_no_yaml=False)
     if path is None:
@@ -23,11 +23,11 @@ def load_parameters(schema, defaults_text: str, path: str | Path | None = None):
     try:
         text = path.read_text()
     except OSError as error:
-        raise UserInputError(f"cannot read parameter file {path}: {error.strerror}") from None
+        raise InputFileError(f"cannot read parameter file {path}: {error.strerror}") from None
     try:
         params = yaml_load_typed(schema=schema, data=text, defaults=defaults)
     except Exception as error:  # The yaml loader raises several types; all mean a malformed file.
-        raise UserInputError(f"{path}: {first_line(error)}") from None
+        raise InputFileError(f"{path}: {first_line(error)}") from None
     return params.validate(str(path))
 
 

@@ -7,7 +7,6 @@ the residual gravity only) and complete (an interrupted calibration must be resu
 
 from collections.abc import Callable
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.common.grid_file import load_grid, parameter_fingerprint, require_fingerprint
 from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.systems.compensation.grid_compensator import GridCompensator
@@ -28,12 +27,12 @@ def grid_gravity_compensator(config: ControllerConfig, device: str, params, *, p
     path = config.gravity_grid
     grid = load_grid(path, device=device)
     if device == "delta" and grid.fingerprint == parameter_fingerprint(params, passive=not passive):
-        raise UserInputError(f"{path} was calibrated {'without' if passive else 'with'} the counterweight "
+        raise ValueError(f"{path} was calibrated {'without' if passive else 'with'} the counterweight "
                              f"mechanism, and this device is {'with' if passive else 'without'} it "
                              "(passive_compensation)")
     require_fingerprint(grid, path, parameter_fingerprint(params, passive=passive))
     if not grid.done.all():
-        raise UserInputError(f"{path} is an unfinished calibration ({int(grid.done.sum())} of {grid.done.size} "
+        raise ValueError(f"{path} is an unfinished calibration ({int(grid.done.sum())} of {grid.done.size} "
                              "vertices done): finish it with hapticsim calibrate --resume")
     clamp = config.grid_outside == "clamp"
     interpolator = GridInterpolator(grid.origin_m, grid.spacing_m, grid.forces_N, grid.valid,

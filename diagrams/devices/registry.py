@@ -9,8 +9,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
-
 
 @dataclass(frozen=True)
 class DeviceBinding:
@@ -45,7 +43,7 @@ def _five_link() -> DeviceBinding:
 
     def model(params, scenario):
         if scenario.passive_compensation:
-            raise UserInputError("passive_compensation is the delta device's counterweight mechanism; the "
+            raise ValueError("passive_compensation is the delta device's counterweight mechanism; the "
                                  "five-link device's counterbalances are in its parameters (M_BC, M_BD)")
         return FiveLinkModel(params)
 
@@ -55,11 +53,11 @@ def _five_link() -> DeviceBinding:
 
     def initial(params, model, scenario):
         if scenario.initial_position:
-            raise UserInputError("initial_position is for the delta device; the five-link device starts at initial_q")
+            raise ValueError("initial_position is for the delta device; the five-link device starts at initial_q")
         q = np.asarray(scenario.initial_q, dtype=float) if scenario.initial_q else params.home_configuration()
         violations = params.limit_violations(q)
         if violations:
-            raise UserInputError(f"initial_q outside the joint limits: {'; '.join(violations)}")
+            raise ValueError(f"initial_q outside the joint limits: {'; '.join(violations)}")
         return q
 
     return DeviceBinding(
@@ -95,10 +93,10 @@ def _delta() -> DeviceBinding:
 
     def initial(params, model, scenario):
         if scenario.initial_q:
-            raise UserInputError("the delta device starts at initial_position (m), not initial_q")
+            raise ValueError("the delta device starts at initial_position (m), not initial_q")
         p = np.asarray(scenario.initial_position, dtype=float) if scenario.initial_position else home_position(params)
         if kinematics.inverse_kinematics(params, p) is None:
-            raise UserInputError(f"initial_position {p.tolist()} m is out of the delta device's reach")
+            raise ValueError(f"initial_position {p.tolist()} m is out of the delta device's reach")
         return p
 
     return DeviceBinding(
@@ -126,5 +124,5 @@ DEVICES = tuple(_BINDINGS)
 
 def device_binding(name: str) -> DeviceBinding:
     if name not in _BINDINGS:
-        raise UserInputError(f"unknown device {name!r}; choose from {', '.join(DEVICES)}")
+        raise ValueError(f"unknown device {name!r}; choose from {', '.join(DEVICES)}")
     return _BINDINGS[name]()

@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.diagrams.devices.registry import DEVICES
@@ -81,7 +81,7 @@ class Scenario:
                         f"a {type(self.test_bed).__name__} test bed needs the SimulatedDevice backend"
                     )
         except ValueError as error:
-            raise UserInputError(f"{name}: {error}") from None
+            raise ValueError(f"{name}: {error}") from None
         return self
 
 
@@ -102,17 +102,17 @@ def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
         return name_or_path, scenario.validate(name_or_path)
     path = Path(name_or_path)
     if path.suffix not in (".yaml", ".yml"):
-        raise UserInputError(
+        raise ValueError(
             f"unknown scenario {name_or_path!r}: give a built-in name ({', '.join(names)}) or a .yaml file"
         )
     try:
         text = path.read_text()
     except OSError as error:
-        raise UserInputError(f"cannot read scenario file {path}: {error.strerror}") from None
+        raise InputFileError(f"cannot read scenario file {path}: {error.strerror}") from None
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except Exception as error:  # the loader raises several types; all mean a malformed file
-        raise UserInputError(f"{path}: {first_line(error)}") from None
+        raise InputFileError(f"{path}: {first_line(error)}") from None
     return path.stem, scenario.validate(str(path))
 
 
@@ -122,15 +122,15 @@ def apply_overrides(scenario: Scenario, assignments: list[str]) -> Scenario:
     for assignment in assignments:
         key, sep, text = assignment.partition("=")
         if not sep or not key:
-            raise UserInputError(f"--set needs key=value (got {assignment!r})")
+            raise ValueError(f"--set needs key=value (got {assignment!r})")
         *parents, leaf = key.split(".")
         target = scenario
         for part in parents:
             if not dataclasses.is_dataclass(target) or not hasattr(target, part):
-                raise UserInputError(f"--set {key}: unknown scenario key {part!r}")
+                raise ValueError(f"--set {key}: unknown scenario key {part!r}")
             target = getattr(target, part)
         if not dataclasses.is_dataclass(target) or leaf not in {f.name for f in dataclasses.fields(target)}:
-            raise UserInputError(f"--set {key}: unknown scenario key {leaf!r}")
+            raise ValueError(f"--set {key}: unknown scenario key {leaf!r}")
         value = yaml.safe_load(text)
         old = getattr(target, leaf)
         numeric = isinstance(old, (int, float)) and not isinstance(old, bool)
@@ -148,7 +148,7 @@ def apply_overrides(scenario: Scenario, assignments: list[str]) -> Scenario:
         else:
             ok = False
         if not ok:
-            raise UserInputError(
+            raise ValueError(
                 f"--set {key}: expected a value like {old!r}, got {text!r}"
             )
         setattr(target, leaf, value)

@@ -16,7 +16,6 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Tr
 from pydrake.trajectories import PiecewisePolynomial
 
 from hapticsim.diagrams.common import metrics
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, FAULT
 from hapticsim.diagrams.devices.registry import DeviceBinding, device_binding
 from hapticsim.diagrams.scenarios.scenario import Scenario
@@ -100,8 +99,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
         params = device.load_parameters(scenario.parameters or None)
         model = device.make_model(params, scenario)
         initial = device.initial_configuration(params, model, scenario)
-    except UserInputError as error:
-        raise UserInputError(f"scenario {name}: {error}") from None
+    except ValueError as error:
+        raise ValueError(f"scenario {name}: {error}") from None
     period = scenario.controller.period
     handle_start = device.handle_start(model, initial)
 
@@ -111,7 +110,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
                                          handle_start)
         controller = device.controller(params, scenario.controller, model)
     except ValueError as error:
-        raise UserInputError(f"scenario {name}: {error}") from None
+        raise ValueError(f"scenario {name}: {error}") from None
     station = make_station(
         scenario.backend,
         num_motors=device.num_motors,

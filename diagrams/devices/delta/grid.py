@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta import kinematics
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 
@@ -62,12 +61,12 @@ def workspace_grid(
 ) -> WorkspaceGrid:
     """The reachable vertices of the grid of `spacing` (m) through `origin` (m, global frame)."""
     if isinstance(spacing, bool) or not isinstance(spacing, (int, float)) or not np.isfinite(spacing) or spacing <= 0:
-        raise UserInputError(f"spacing must be a positive length in m, got {spacing!r}")
+        raise ValueError(f"spacing must be a positive length in m, got {spacing!r}")
     if isinstance(singularity_margin, bool) or not isinstance(singularity_margin, (int, float)) or not 0 <= singularity_margin < 1:
-        raise UserInputError(f"singularity_margin must be a number in [0, 1), got {singularity_margin!r}")
+        raise ValueError(f"singularity_margin must be a number in [0, 1), got {singularity_margin!r}")
     origin = np.asarray(origin, dtype=float)
     if origin.shape != (3,) or not np.all(np.isfinite(origin)):
-        raise UserInputError(f"origin must be a finite 3-vector in m, got {origin.tolist()}")
+        raise ValueError(f"origin must be a finite 3-vector in m, got {origin.tolist()}")
     reach = params.l_C2C3 + params.l_C1C2
     lo = np.full(3, -np.inf)
     hi = np.full(3, np.inf)

@@ -4,7 +4,6 @@ import dataclasses
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta.grid import workspace_grid
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 from hapticsim.diagrams.devices.delta.passive import PassiveDesign, compensated_motor_torques
@@ -17,7 +16,7 @@ def home_position(params: DeltaParameters) -> np.ndarray:
     """The reachable 20 mm grid vertex nearest the workspace's centroid (m)."""
     grid = workspace_grid(params, HOME_GRID_SPACING)
     if grid.count == 0:
-        raise UserInputError("the delta device reaches no point of a 20 mm grid: check its parameters")
+        raise ValueError("the delta device reaches no point of a 20 mm grid: check its parameters")
     centre = grid.points.mean(axis=0)
     return grid.points[np.argmin(np.linalg.norm(grid.points - centre, axis=1))].copy()
 
@@ -45,7 +44,7 @@ def inspect_delta(params: DeltaParameters, p=None, *, allow_unreachable: bool = 
     }
     if balance is None:
         if not allow_unreachable:
-            raise UserInputError(f"p = {p.tolist()} m is out of the delta device's reach (or its joint limits)")
+            raise ValueError(f"p = {p.tolist()} m is out of the delta device's reach (or its joint limits)")
         return report
     f_n = PassiveDesign.from_counterweight(params.counterweight_mass, params.leverage, params.g).f_n if passive else 0.0
     end_force = balance.F_e - np.array([0.0, 0.0, f_n])

@@ -26,7 +26,6 @@ C_i1). Angles are wrapped into the 2 pi window centred on their limits' mid-rang
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 
 # rad: joint-limit tolerance, so that a configuration exactly on a limit (after rounding) still counts.
@@ -35,7 +34,7 @@ _LIMIT_TOLERANCE = 1e-9
 
 def _chain_index(chain) -> int:
     if chain not in (1, 2) or isinstance(chain, bool):
-        raise UserInputError(f"chain must be 1 or 2, got {chain!r}")
+        raise ValueError(f"chain must be 1 or 2, got {chain!r}")
     return int(chain) - 1
 
 
@@ -44,9 +43,9 @@ def _points(points, name="p") -> np.ndarray:
     if array.ndim == 1:
         array = array[np.newaxis, :]
     if array.ndim != 2 or array.shape[1] != 3:
-        raise UserInputError(f"{name} must be a 3-vector or an (N, 3) array of positions in m, got shape {np.shape(points)}")
+        raise ValueError(f"{name} must be a 3-vector or an (N, 3) array of positions in m, got shape {np.shape(points)}")
     if not np.all(np.isfinite(array)):
-        raise UserInputError(f"{name} must be finite (got {points})")
+        raise ValueError(f"{name} must be finite (got {points})")
     return array
 
 
@@ -159,7 +158,7 @@ def inverse_kinematics(params: DeltaParameters, p) -> np.ndarray | None:
     """(2, 3) rad, rows (alpha_i, beta_i, gamma_i) for i = 1, 2, that put the platform at p (m), or None."""
     P = _points(p)
     if P.shape[0] != 1:
-        raise UserInputError(f"p must be a single position (3,) in m, got shape {np.shape(p)}")
+        raise ValueError(f"p must be a single position (3,) in m, got shape {np.shape(p)}")
     q, ok = inverse_kinematics_batch(params, P)
     return q[0] if ok[0] else None
 

@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta import kinematics, statics
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 
@@ -79,7 +78,7 @@ class DeltaModel:
             if np.abs(step).max() < 1e-10:  # rad: well below an encoder count
                 break
         if not np.sqrt(r @ r) < self._max_gap:
-            raise UserInputError(f"no platform position closes both chains at motor angles {motors.tolist()}")
+            raise ValueError(f"no platform position closes both chains at motor angles {motors.tolist()}")
         self._gamma, self._key = gamma, key
         self._q = np.array([[a1, b1, gamma[0]], [a2, b2, gamma[1]]])
         self._p = 0.5 * (p1 + p2)

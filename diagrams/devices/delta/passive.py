@@ -31,7 +31,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta import kinematics, statics
 from hapticsim.diagrams.devices.delta.grid import WorkspaceGrid
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
@@ -71,7 +70,7 @@ class PassiveDesign:
 def _joint_angles(q_or_grid) -> np.ndarray:
     q = q_or_grid.q if isinstance(q_or_grid, WorkspaceGrid) else np.asarray(q_or_grid, dtype=float)
     if q.shape[-2:] != (2, 3):
-        raise UserInputError(f"joint angles must have shape (..., 2, 3), got {q.shape}")
+        raise ValueError(f"joint angles must have shape (..., 2, 3), got {q.shape}")
     return q
 
 
@@ -102,5 +101,5 @@ def global_max_torque(params: DeltaParameters, grid, f_n) -> float:
     """max over the grid's configurations and the four motors of |M_a| (N*m), with the force f_n (N) (0: none)."""
     M_a = compensated_motor_torques(params, grid, f_n)
     if M_a.size == 0:
-        raise UserInputError("the workspace grid has no reachable vertex")
+        raise ValueError("the workspace grid has no reachable vertex")
     return float(np.max(np.abs(M_a)))

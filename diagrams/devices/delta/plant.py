@@ -71,7 +71,6 @@ from pydrake.multibody.tree import (
 )
 
 from hapticsim.diagrams.common.closed_chain import LoopClosure
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta import kinematics
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 
@@ -219,11 +218,11 @@ def loop_closing_angles(params: DeltaParameters, p) -> dict[str, float] | None:
 def consistent_positions(plant: MultibodyPlant, elements: DeltaElements, p, q=None) -> np.ndarray:
     """The plant's position vector with the platform at p (m), every loop closed (kinematics.inverse_kinematics).
 
-    Other models keep q (or their defaults). Raises UserInputError when p is out of reach.
+    Other models keep q (or their defaults). Raises ValueError when p is out of reach.
     """
     angles = loop_closing_angles(elements.params, p)
     if angles is None:
-        raise UserInputError(f"p = {np.asarray(p).tolist()} m is out of the delta device's reach (or its joint limits)")
+        raise ValueError(f"p = {np.asarray(p).tolist()} m is out of the delta device's reach (or its joint limits)")
     q = plant.GetDefaultPositions() if q is None else np.array(q, dtype=float)
     for name, value in angles.items():
         q[elements.joints[name].position_start()] = value

@@ -7,7 +7,6 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta import kinematics
 from hapticsim.diagrams.devices.delta.grid import workspace_grid
 from hapticsim.diagrams.devices.delta.inspection import HOME_GRID_SPACING, home_position
@@ -22,7 +21,7 @@ def workspace_bounds(params: DeltaParameters) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) m: the bounding box of the reachable 20 mm grid vertices."""
     grid = workspace_grid(params, HOME_GRID_SPACING)
     if grid.count == 0:
-        raise UserInputError("the delta device reaches no point of a 20 mm grid: check its parameters")
+        raise ValueError("the delta device reaches no point of a 20 mm grid: check its parameters")
     return grid.points.min(axis=0), grid.points.max(axis=0)
 
 

@@ -2,7 +2,6 @@
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 
@@ -15,7 +14,7 @@ def inspect_five_link(params: FiveLinkParameters, q=None) -> dict:
     q = params.home_configuration() if q is None else np.asarray(q, dtype=float)
     violations = params.limit_violations(q)
     if violations:
-        raise UserInputError("q outside the joint limits: " + "; ".join(violations))
+        raise ValueError("q outside the joint limits: " + "; ".join(violations))
     model = FiveLinkModel(params)
     return {
         "q": q.tolist(),

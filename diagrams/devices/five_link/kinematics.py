@@ -8,7 +8,6 @@ J(0, theta2, theta3), so the conditioning does not depend on theta1, and |det J|
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link import analytic
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 
@@ -41,11 +40,11 @@ def _points(points, name="p") -> np.ndarray:
     if array.ndim == 1:
         array = array[np.newaxis, :]
     if array.ndim != 2 or array.shape[1] != 3:
-        raise UserInputError(
+        raise ValueError(
             f"{name} must be a 3-vector or an (N, 3) array of positions in m, got shape {np.shape(points)}"
         )
     if not np.all(np.isfinite(array)):
-        raise UserInputError(f"{name} must be finite (got {points})")
+        raise ValueError(f"{name} must be finite (got {points})")
     return array
 
 
@@ -96,7 +95,7 @@ def five_link_inverse_kinematics(params: FiveLinkParameters, p) -> np.ndarray | 
     """
     P = _points(p)
     if P.shape[0] != 1:
-        raise UserInputError(f"p must be a single position (3,) in m, got shape {np.shape(p)}")
+        raise ValueError(f"p must be a single position (3,) in m, got shape {np.shape(p)}")
     theta, ok = five_link_inverse_kinematics_batch(params, P)
     return theta[0] if ok[0] else None
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.parameter_files import load_parameters
 
 _NAN = math.nan
@@ -144,10 +144,10 @@ class FiveLinkParameters:
         return out
 
     def validate(self, source: str = "parameters") -> "FiveLinkParameters":
-        """Raises UserInputError naming the first field that is missing or not physical."""
+        """Raises InputFileError naming the first field that is missing or not physical."""
 
         def fail(name, why):
-            raise UserInputError(f"{source}: {name} {why}")
+            raise InputFileError(f"{source}: {name} {why}")
 
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link import analytic
 from hapticsim.diagrams.devices.five_link.kinematics import (
     five_link_inverse_kinematics_batch,
@@ -57,13 +56,13 @@ def _sample_joint_box(params: FiveLinkParameters, count: int, rng, boundary_frac
 
 def _check_count(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise UserInputError(f"{name} must be an integer of at least {minimum}, got {value!r}")
+        raise ValueError(f"{name} must be an integer of at least {minimum}, got {value!r}")
     return int(value)
 
 
 def _check_margin(value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value < 1.0:
-        raise UserInputError(f"singularity_margin must be a number in [0, 1), got {value!r}")
+        raise ValueError(f"singularity_margin must be a number in [0, 1), got {value!r}")
     return float(value)
 
 
@@ -134,7 +133,7 @@ def compute_workspace(
     theta = _sample_joint_box(params, n_joint, rng, boundary_fraction=0.5)
     theta = theta[inverse_condition_number(params, theta) >= margin]
     if theta.shape[0] == 0:
-        raise UserInputError(
+        raise ValueError(
             f"singularity_margin {margin} excludes every configuration inside the joint limits"
         )
     joint_points = analytic.handle_position(params, theta.T).T

@@ -32,10 +32,11 @@ import signal
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
+from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.grid_file import CalibrationGrid, load_grid, parameter_fingerprint
 
 NEIGHBOURS = np.array([[0, 0, 1], [0, 0, -1], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]])
@@ -66,13 +67,13 @@ class ProcedureSettings:
                      "reach_tolerance_m"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise UserInputError(f"procedure setting {name} must be positive, got {value!r}")
+                raise ValueError(f"procedure setting {name} must be positive, got {value!r}")
         for name in ("ki", "kd"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise UserInputError(f"procedure setting {name} must not be negative, got {value!r}")
+                raise ValueError(f"procedure setting {name} must not be negative, got {value!r}")
         if self.average_s > self.hold_s:
-            raise UserInputError(f"average_s ({self.average_s} s) must not exceed hold_s ({self.hold_s} s)")
+            raise ValueError(f"average_s ({self.average_s} s) must not exceed hold_s ({self.hold_s} s)")
         return self
 
 
@@ -95,9 +96,9 @@ class VertexCalibrator:
         settings.validate()
         name, scenario = load_scenario(settings.scenario or HOLD_SCENARIOS[device])
         if scenario.device != device:
-            raise UserInputError(f"procedure scenario {name} is of the {scenario.device} device, not {device}")
+            raise ValueError(f"procedure scenario {name} is of the {scenario.device} device, not {device}")
         if not isinstance(scenario.backend, SimulatedDevice):
-            raise UserInputError(f"procedure scenario {name} must use the SimulatedDevice backend")
+            raise ValueError(f"procedure scenario {name} must use the SimulatedDevice backend")
         scenario.passive_compensation = passive
         self.binding = binding = device_binding(device)
         self.params, self.settings = params, settings
@@ -279,6 +280,35 @@ def _in_region(layout: CalibrationGrid, region) -> np.ndarray:
     return np.all((points >= low - 1e-9) & (points <= high + 1e-9), axis=-1)
 
 
+def _resume_mismatch(grid: CalibrationGrid, out, record: dict, layout: CalibrationGrid, spacing: float) -> str | None:
+    """Why the calibration in `grid` (read from out) is not the one asked for, or None if it is."""
+    if grid.method != "procedure" or grid.settings != record:
+        return (f"{out} was calibrated with other settings ({grid.method}, {grid.settings}); "
+                "resume with the same ones or start anew without --resume")
+    if grid.shape != layout.shape or not np.allclose(grid.origin_m, layout.origin_m):
+        return f"{out} covers another grid than spacing {spacing} m gives"
+    return None
+
+
+def holds_calibration(out, device: str, params, spacing: float, *, settings: ProcedureSettings | None = None,
+                      passive: bool = False, region=None) -> bool:
+    """Whether the grid file `out` holds (part of) this very calibration, so that `resume=True` continues it.
+
+    False for a missing or unreadable file, another device or parameter set, or other settings.
+    """
+    out = Path(out)
+    if not out.exists():
+        return False
+    try:
+        grid = load_grid(out)
+    except InputFileError:  # unreadable: not this calibration
+        return False
+    if grid.device != device or grid.fingerprint != parameter_fingerprint(params, passive=passive):
+        return False
+    record = _settings_record((settings or ProcedureSettings()).validate(), spacing, passive, region)
+    return _resume_mismatch(grid, out, record, model_layout(device, params, spacing), spacing) is None
+
+
 def calibrate_by_procedure(device: str, params, spacing: float, out, *, settings: ProcedureSettings | None = None,
                            passive: bool = False, resume: bool = False, workers: int = 1,
                            executor: Executor | None = None, progress=None, checkpoint_interval_s: float = 5.0,
@@ -297,21 +327,19 @@ def calibrate_by_procedure(device: str, params, spacing: float, out, *, settings
     """
     settings = (settings or ProcedureSettings()).validate()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise UserInputError(f"workers must be a positive integer, got {workers!r}")
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
     fingerprint = parameter_fingerprint(params, passive=passive)
     record = _settings_record(settings, spacing, passive, region)
     layout = model_layout(device, params, spacing)
     candidates = layout.valid & _in_region(layout, region)
     if not candidates.any():
-        raise UserInputError(f"no reachable vertex of the {spacing} m grid lies in the region "
+        raise ValueError(f"no reachable vertex of the {spacing} m grid lies in the region "
                              f"{np.asarray(region).tolist()}")
     if resume:
         grid = load_grid(out, device=device, fingerprint=fingerprint)
-        if grid.method != "procedure" or grid.settings != record:
-            raise UserInputError(f"{out} was calibrated with other settings ({grid.method}, {grid.settings}); "
-                                 "resume with the same ones or start anew without --resume")
-        if grid.shape != layout.shape or not np.allclose(grid.origin_m, layout.origin_m):
-            raise UserInputError(f"{out} covers another grid than spacing {spacing} m gives")
+        mismatch = _resume_mismatch(grid, out, record, layout, spacing)
+        if mismatch:
+            raise ValueError(mismatch)
     else:
         n_motors = layout.torques_Nm.shape[-1]
         grid = CalibrationGrid(device, fingerprint, "procedure", record, layout.origin_m, layout.spacing_m,

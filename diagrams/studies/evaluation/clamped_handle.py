@@ -4,8 +4,6 @@ import dataclasses
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
-
 AXES = {"x": 0, "y": 1, "z": 2}
 CLAMPED_SCENARIO = "five-link-force-display"
 
@@ -16,7 +14,7 @@ def parse_axis(axis) -> tuple[str, int]:
         return axis, AXES[axis]
     if isinstance(axis, (int, np.integer)) and not isinstance(axis, bool) and 0 <= axis <= 2:
         return "xyz"[axis], int(axis)
-    raise UserInputError(f"axis must be 'x', 'y', 'z' or 0, 1, 2, got {axis!r}")
+    raise ValueError(f"axis must be 'x', 'y', 'z' or 0, 1, 2, got {axis!r}")
 
 
 def clamped_scenario(initial_q, force, *, scenario: str = CLAMPED_SCENARIO, parameters: str = "", extra=()):

@@ -31,7 +31,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.devices.delta.grid import reachable_mask, workspace_grid
 from hapticsim.diagrams.devices.delta.inspection import home_position
@@ -39,7 +38,11 @@ from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.delta.passive import PassiveDesign, compensated_motor_torques
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate
-from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings, calibrate_by_procedure
+from hapticsim.diagrams.studies.calibration.procedure import (
+    ProcedureSettings,
+    calibrate_by_procedure,
+    holds_calibration,
+)
 from hapticsim.diagrams.test_beds.beds import ForceClamp, OperatorHand
 
 PAPER = {"max_torque_reduction_percent": -45.43, "none_max_z_force_N": 8.0, "passive_reduction_percent": -41.96,
@@ -104,12 +107,9 @@ def _calibrated(path: Path, spacing, settings: ExperimentSettings, *, passive: b
     params = load_delta_parameters()
     progress = _counting(progress, f"procedure calibration {path.name}")
     kwargs = dict(settings=settings.procedure, passive=passive, workers=settings.workers, region=region)
-    if path.exists():
-        try:
-            return calibrate_by_procedure("delta", params, spacing, path, resume=True, progress=progress, **kwargs)
-        except UserInputError:
-            pass  # another calibration's file (other settings or region): replaced below
-    return calibrate_by_procedure("delta", params, spacing, path, progress=progress, **kwargs)
+    resume = holds_calibration(path, "delta", params, spacing, settings=settings.procedure, passive=passive,
+                               region=region)  # another calibration's file is replaced
+    return calibrate_by_procedure("delta", params, spacing, path, resume=resume, progress=progress, **kwargs)
 
 
 def max_torque_comparison(out: Path, settings: ExperimentSettings, progress=None) -> dict:
@@ -175,7 +175,7 @@ def manipulation(grid: Path, settings: ExperimentSettings, progress=None) -> dic
     _, home, path = _hand_region(load_delta_parameters(), hand, settings.manipulation_s, settings.grid_spacing_m)
     ok, _ = reachable_mask(load_delta_parameters(), path)
     if not ok.all():
-        raise UserInputError(f"the operator's path leaves the workspace at {path[~ok][0].tolist()} m: "
+        raise ValueError(f"the operator's path leaves the workspace at {path[~ok][0].tolist()} m: "
                              "use a smaller amplitude")
     cases, traces = {}, {}
     for case, (passive, active) in MANIPULATION_CASES.items():
@@ -210,7 +210,7 @@ def force_display(grid: Path, settings: ExperimentSettings, progress=None) -> di
     position = home_position(params) + np.asarray(settings.display_offset_m, dtype=float)
     ok, _ = reachable_mask(params, position[None])
     if not ok[0]:
-        raise UserInputError(f"the force display's position {position.tolist()} m is out of reach")
+        raise ValueError(f"the force display's position {position.tolist()} m is out of reach")
     deviations, traces = {}, {}
     for axis, name in ((2, "z"), (0, "x"), (1, "y")):
         if progress:

@@ -46,7 +46,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 from hapticsim.diagrams.devices.five_link.workspace import sample_reachable_configurations
@@ -65,20 +64,20 @@ DIRECTIONS = {
 def _theta(theta) -> np.ndarray:
     array = np.asarray(theta, dtype=float)
     if array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise UserInputError(f"theta must be 3 finite joint angles in rad, got {theta!r}")
+        raise ValueError(f"theta must be 3 finite joint angles in rad, got {theta!r}")
     return array
 
 
 def _direction(direction) -> np.ndarray:
     d = np.asarray(direction, dtype=float)
     if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0:
-        raise UserInputError(f"direction must be a nonzero finite 3-vector, got {direction!r}")
+        raise ValueError(f"direction must be a nonzero finite 3-vector, got {direction!r}")
     return d / np.linalg.norm(d)
 
 
 def _max_current(value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (np.isfinite(value) and value > 0):
-        raise UserInputError(f"max_current must be a positive number of A, got {value!r}")
+        raise ValueError(f"max_current must be a positive number of A, got {value!r}")
     return float(value)
 
 
@@ -143,7 +142,7 @@ def static_output_force(
     theta = _theta(theta)
     F = np.asarray(commanded_force, dtype=float)
     if F.shape != (3,) or not np.all(np.isfinite(F)):
-        raise UserInputError(f"commanded_force must be a finite 3-vector in N, got {commanded_force!r}")
+        raise ValueError(f"commanded_force must be a finite 3-vector in N, got {commanded_force!r}")
     J = np.asarray(model.jacobian(theta))
     N = np.asarray(model.gravity_torque(theta))
     limits = torque_limits(params, max_current)
@@ -277,11 +276,11 @@ def force_sweep(
     name_axis, index = parse_axis(axis)
     levels = np.asarray(commanded_N, dtype=float)
     if levels.ndim != 1 or levels.size == 0 or not np.all(np.isfinite(levels)):
-        raise UserInputError(f"commanded_N must be a nonempty sequence of finite forces in N, got {commanded_N!r}")
+        raise ValueError(f"commanded_N must be a nonempty sequence of finite forces in N, got {commanded_N!r}")
     if not (np.isfinite(duration) and np.isfinite(window_s) and 0 < window_s < duration):
-        raise UserInputError(f"window_s must lie in (0, duration), got window_s={window_s}, duration={duration}")
+        raise ValueError(f"window_s must lie in (0, duration), got window_s={window_s}, duration={duration}")
     if initial_q is None:
-        raise UserInputError("initial_q is required: the clamped configuration sets the limits")
+        raise ValueError("initial_q is required: the clamped configuration sets the limits")
     q = _theta(initial_q)
     measured, vectors, currents = [], [], []
     for level in levels:
@@ -328,7 +327,7 @@ def plot_force_sweep(sweeps: Sequence[ForceSweep], path) -> None:
 
     sweeps = list(sweeps)
     if not sweeps:
-        raise UserInputError("sweeps must hold at least one ForceSweep")
+        raise ValueError("sweeps must hold at least one ForceSweep")
     fig, axes = plt.subplots(1, len(sweeps), figsize=(4.6 * len(sweeps), 4.4), squeeze=False)
     for ax, sweep in zip(axes[0], sweeps):
         order = np.argsort(sweep.commanded_N)

@@ -40,7 +40,6 @@ import dataclasses
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.devices.delta.grid import WorkspaceGrid, workspace_grid
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
@@ -68,7 +67,7 @@ VARY_LEVER = ("f_n", "leverage", "counterweight")
 
 def _check_int(name, value, minimum):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise UserInputError(f"{name} must be an integer of at least {minimum}, got {value!r}")
+        raise ValueError(f"{name} must be an integer of at least {minimum}, got {value!r}")
     return int(value)
 
 
@@ -127,13 +126,13 @@ def optimize(
     """
     vary = tuple(vary)
     if vary not in (VARY_F_N, VARY_LEVER):
-        raise UserInputError(f"vary must be {VARY_F_N} or {VARY_LEVER}, got {vary}")
+        raise ValueError(f"vary must be {VARY_F_N} or {VARY_LEVER}, got {vary}")
     grid = workspace_grid(params) if grid is None else grid
     if grid.count == 0:
-        raise UserInputError("the workspace grid has no reachable vertex")
+        raise ValueError("the workspace grid has no reachable vertex")
     f_max = default_f_max(params) if f_max is None else float(f_max)
     if not np.isfinite(f_max) or f_max <= 0:
-        raise UserInputError(f"f_max must be a positive force in N, got {f_max}")
+        raise ValueError(f"f_max must be a positive force in N, got {f_max}")
     M0, dM = torque_response(params, grid)  # (N, 4): M_a(f_n) = M0 + f_n dM
 
     def max_torque(f_n):  # (P,) N -> (P,) N*m
@@ -230,7 +229,7 @@ def optimize_five_link_counterbalances(
     """
     lo, hi = (float(v) for v in mass_bounds_kg)
     if not 0.0 <= lo < hi:
-        raise UserInputError(f"mass_bounds_kg must be [lower, upper] with 0 <= lower < upper, got {mass_bounds_kg}")
+        raise ValueError(f"mass_bounds_kg must be [lower, upper] with 0 <= lower < upper, got {mass_bounds_kg}")
     thetas = sample_reachable_configurations(params, samples, singularity_margin=singularity_margin, seed=random_seed)
     c2, c3 = np.cos(thetas[:, 1]), np.cos(thetas[:, 2])
 

@@ -47,7 +47,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 from hapticsim.diagrams.studies.evaluation.clamped_handle import CLAMPED_SCENARIO, clamped_scenario, parse_axis
@@ -58,7 +57,7 @@ DEFAULT_NOISE_FLOOR_N = 1e-5  # N, see the module docstring
 def _theta(theta, name="theta") -> np.ndarray:
     array = np.asarray(theta, dtype=float)
     if array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise UserInputError(f"{name} must be 3 finite joint angles in rad, got {theta!r}")
+        raise ValueError(f"{name} must be 3 finite joint angles in rad, got {theta!r}")
     return array
 
 
@@ -66,7 +65,7 @@ def _positive(name, value, unit) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not (
         np.isfinite(value) and value > 0
     ):
-        raise UserInputError(f"{name} must be a positive number of {unit}, got {value!r}")
+        raise ValueError(f"{name} must be a positive number of {unit}, got {value!r}")
     return float(value)
 
 
@@ -82,7 +81,7 @@ def dac_step_for(max_current: float = 5.0, bits: int = 12) -> float:
     try:
         return dac_resolution_for_bits(bits, max_current)
     except ValueError as error:
-        raise UserInputError(str(error)) from None
+        raise ValueError(str(error)) from None
 
 
 def force_quanta(model, params: FiveLinkParameters, theta, dac_step: float) -> np.ndarray:
@@ -127,14 +126,14 @@ def static_staircase_resolution(
     _, index = parse_axis(axis)
     f = np.asarray(commands_N, dtype=float)
     if f.ndim != 1 or f.size < 2 or not np.all(np.isfinite(f)) or np.any(np.diff(f) <= 0):
-        raise UserInputError("commands_N must be at least two finite, increasing forces in N")
+        raise ValueError("commands_N must be at least two finite, increasing forces in N")
     theta = _theta(theta)
     a = np.asarray(model.jacobian(theta)).T[:, index]
     n = np.asarray(model.gravity_torque(theta)) if gravity_compensated else np.zeros(3)
     codes = np.rint((np.outer(f, a) + n) / _torque_steps(params, dac_step))
     changes = np.flatnonzero(np.any(np.diff(codes, axis=0) != 0, axis=1)) + 1
     if changes.size < 2:
-        raise UserInputError("commands_N spans fewer than two code changes: widen the range")
+        raise ValueError("commands_N spans fewer than two code changes: widen the range")
     return float(np.diff(f[changes]).max())
 
 
@@ -179,21 +178,21 @@ def staircase(
 
     name_axis, index = parse_axis(axis)
     if isinstance(step_N, bool) or not isinstance(step_N, (int, float, np.floating)) or not np.isfinite(step_N):
-        raise UserInputError(f"step_N must be a finite number of N, got {step_N!r}")
+        raise ValueError(f"step_N must be a finite number of N, got {step_N!r}")
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 2:
-        raise UserInputError(f"levels must be an integer of at least 2, got {levels!r}")
+        raise ValueError(f"levels must be an integer of at least 2, got {levels!r}")
     if isinstance(base_force_N, bool) or not isinstance(base_force_N, (int, float, np.floating)) or not np.isfinite(
         base_force_N
     ):
-        raise UserInputError(f"base_force_N must be a finite number of N, got {base_force_N!r}")
+        raise ValueError(f"base_force_N must be a finite number of N, got {base_force_N!r}")
     dwell_s = _positive("dwell_s", dwell_s, "s")
     average_s = _positive("average_s", average_s, "s")
     if isinstance(settle_s, bool) or not isinstance(settle_s, (int, float)) or not (
         np.isfinite(settle_s) and settle_s >= 0
     ):
-        raise UserInputError(f"settle_s must be a non-negative number of s, got {settle_s!r}")
+        raise ValueError(f"settle_s must be a non-negative number of s, got {settle_s!r}")
     if average_s > dwell_s:
-        raise UserInputError(f"average_s ({average_s} s) must not exceed dwell_s ({dwell_s} s)")
+        raise ValueError(f"average_s ({average_s} s) must not exceed dwell_s ({dwell_s} s)")
     q = _theta(initial_q, "initial_q")
     unit = np.eye(3)[index]
     commanded = base_force_N + step_N * np.arange(levels)
@@ -201,7 +200,7 @@ def staircase(
     name, sc = clamped_scenario(q, commanded[0] * unit, scenario=scenario, parameters=parameters)
     built = build_scenario(name, sc)
     if "sensor_force" not in built.loggers:
-        raise UserInputError(f"scenario {name} has no force clamp, so no sensor to read a staircase")
+        raise ValueError(f"scenario {name} has no force clamp, so no sensor to read a staircase")
     context = initial_context(built)
     source = built.diagram.GetSubsystemByName("desired_force_source")
     if not isinstance(source, ConstantVectorSource):
@@ -280,7 +279,7 @@ def measured_resolution(
     steps = np.diff(stair.measured_N)
     changes = np.flatnonzero(np.abs(steps) > floor) + 1
     if changes.size < 2:
-        raise UserInputError(
+        raise ValueError(
             f"the staircase shows {changes.size} output change(s) over {step_N * (levels - 1):.4g} N of command: "
             "increase levels or step_N to cover several resolutions"
         )

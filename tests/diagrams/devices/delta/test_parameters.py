@@ -5,7 +5,6 @@ import re
 
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters, default_parameters_text, load_delta_parameters
 
 
@@ -66,7 +65,7 @@ def test_the_printed_default_file_round_trips(tmp_path):
     ],
 )
 def test_bad_parameter_files_are_refused_naming_the_field(tmp_path, text, field):
-    with pytest.raises(UserInputError) as error:
+    with pytest.raises(ValueError) as error:
         load_delta_parameters(write(tmp_path, text))
     message = str(error.value)
     assert "\n" not in message
@@ -76,10 +75,10 @@ def test_bad_parameter_files_are_refused_naming_the_field(tmp_path, text, field)
 
 
 def test_missing_file_is_a_user_error(tmp_path):
-    with pytest.raises(UserInputError, match="cannot read"):
+    with pytest.raises(ValueError, match="cannot read"):
         load_delta_parameters(tmp_path / "nope.yaml")
 
 
 def test_an_unloaded_dataclass_is_not_a_device():
-    with pytest.raises(UserInputError, match="finite"):
+    with pytest.raises(ValueError, match="finite"):
         DeltaParameters().validate()

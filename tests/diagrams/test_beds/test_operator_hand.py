@@ -5,7 +5,6 @@ import copy
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.delta.statics import gravity_balance
 from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
@@ -104,9 +103,9 @@ def test_a_scenario_file_with_an_operator_hand_loads_and_is_validated(tmp_path):
     _, scenario = load_scenario(str(path))
     assert scenario.test_bed == OperatorHand(stiffness=500.0, amplitude_m=[0.01, 0.02, 0.0], seed=4)
     path.write_text("device: delta\ntest_bed: !OperatorHand {segment_time: -1}\n")
-    with pytest.raises(UserInputError, match="OperatorHand.segment_time"):
+    with pytest.raises(ValueError, match="OperatorHand.segment_time"):
         load_scenario(str(path))
-    with pytest.raises(UserInputError, match="OperatorHand test bed needs the SimulatedDevice"):
+    with pytest.raises(ValueError, match="OperatorHand test bed needs the SimulatedDevice"):
         Scenario(device="delta", backend=DriverStub(), test_bed=OperatorHand()).validate()
 
 

@@ -8,7 +8,6 @@ import pytest
 from samples import random_configurations
 from scipy.integrate import dblquad
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link import analytic
 from hapticsim.diagrams.devices.five_link.kinematics import (
     five_link_inverse_kinematics,
@@ -52,9 +51,9 @@ def test_inverse_kinematics_returns_none_out_of_reach_or_outside_the_limits(five
 
 
 def test_inverse_kinematics_refuses_malformed_points(five_link_params):
-    with pytest.raises(UserInputError, match="p must"):
+    with pytest.raises(ValueError, match="p must"):
         five_link_inverse_kinematics(five_link_params, [0.0, 0.5])
-    with pytest.raises(UserInputError, match="finite"):
+    with pytest.raises(ValueError, match="finite"):
         five_link_inverse_kinematics(five_link_params, [0.0, np.nan, 0.0])
 
 
@@ -147,11 +146,11 @@ def test_default_device_workspace_is_the_papers_60_by_30_by_80_cm_within_20_perc
 
 
 def test_workspace_refuses_bad_arguments(five_link_params):
-    with pytest.raises(UserInputError, match="samples"):
+    with pytest.raises(ValueError, match="samples"):
         compute_workspace(five_link_params, samples=0)
-    with pytest.raises(UserInputError, match="singularity_margin"):
+    with pytest.raises(ValueError, match="singularity_margin"):
         compute_workspace(five_link_params, singularity_margin=1.5)
-    with pytest.raises(UserInputError, match="singularity_margin"):
+    with pytest.raises(ValueError, match="singularity_margin"):
         compute_workspace(five_link_params, singularity_margin=0.9, samples=1000, joint_samples=1000)
 
 

@@ -4,7 +4,6 @@ the simulated clamped handle with small-step staircases (the paper's Fig. 8, Y d
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.studies.evaluation.resolution import (
     command_steps,
@@ -130,13 +129,13 @@ def test_a_staircase_of_steps_just_above_the_resolution_shows_every_step(model, 
 
 
 def test_resolution_refuses_bad_arguments(model, five_link_params):
-    with pytest.raises(UserInputError, match="axis"):
+    with pytest.raises(ValueError, match="axis"):
         predicted_resolution(model, five_link_params, THETA, "q", DAC_STEP)
-    with pytest.raises(UserInputError, match="dac_step"):
+    with pytest.raises(ValueError, match="dac_step"):
         predicted_resolution(model, five_link_params, THETA, "y", 0.0)
-    with pytest.raises(UserInputError, match="levels"):
+    with pytest.raises(ValueError, match="levels"):
         staircase("y", 0.001, 1, initial_q=THETA, base_force_N=1.0)
-    with pytest.raises(UserInputError, match="average_s"):
+    with pytest.raises(ValueError, match="average_s"):
         staircase("y", 0.001, 3, initial_q=THETA, base_force_N=1.0, dwell_s=0.01, average_s=0.02)
-    with pytest.raises(UserInputError, match="noise_floor_N"):
+    with pytest.raises(ValueError, match="noise_floor_N"):
         measured_resolution("y", initial_q=THETA, noise_floor_N=-1.0)

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from hapticsim.diagrams.common import metrics
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.scenarios.scenario import apply_overrides, builtin_scenario_names, load_scenario, with_backend
 from hapticsim.diagrams.test_beds.beds import ForceClamp
 from hapticsim.hardware.driver_stub import DriverStub
@@ -42,7 +41,7 @@ def test_a_scenario_file_with_tags_loads(tmp_path):
     ("test_bed: !ForceClamp {stiffness: -5}\n", "ForceClamp"),
 ])
 def test_bad_scenario_files_are_refused(tmp_path, text, message):
-    with pytest.raises(UserInputError, match=message) as error:
+    with pytest.raises(ValueError, match=message) as error:
         load_scenario(write(tmp_path, text))
     assert "\n" not in str(error.value)
 
@@ -53,7 +52,7 @@ def test_overrides_set_nested_fields_and_refuse_unknown_keys_and_types():
     assert changed.controller.inertia is True and changed.desired_force == [1, 2, 3] and changed.duration == 2.0
     assert scenario.controller.inertia is False  # the original is untouched
     for bad in ("controller.inertai=true", "duration=fast", "controller.inertia=3", "nokey"):
-        with pytest.raises(UserInputError):
+        with pytest.raises(ValueError):
             apply_overrides(scenario, [bad])
 
 

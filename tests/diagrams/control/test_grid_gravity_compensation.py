@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.diagrams.devices.delta.controller import make_delta_controller
 from hapticsim.diagrams.devices.delta.inspection import home_position
@@ -87,15 +86,15 @@ def test_a_grid_of_another_device_mechanism_or_an_unfinished_one_is_refused(delt
     params = load_delta_parameters()
     five = tmp_path / "five.npz"
     calibrate_five_link_by_model(load_five_link_parameters(), 0.06).save(five)
-    with pytest.raises(UserInputError, match="five-link device"):
+    with pytest.raises(ValueError, match="five-link device"):
         make_delta_controller(params, ControllerConfig(gravity_grid=str(five)))
-    with pytest.raises(UserInputError, match="without the counterweight mechanism"):
+    with pytest.raises(ValueError, match="without the counterweight mechanism"):
         make_delta_controller(params, ControllerConfig(gravity_grid=str(delta_grid)),
                               DeltaModel(params, passive_force_N=1.5))
     unfinished = calibrate_delta_by_model(params, 0.04)
     unfinished.done[0, 0, 0] = False
     unfinished.save(tmp_path / "unfinished.npz")
-    with pytest.raises(UserInputError, match="unfinished calibration"):
+    with pytest.raises(ValueError, match="unfinished calibration"):
         make_delta_controller(params, ControllerConfig(gravity_grid=str(tmp_path / "unfinished.npz")))
-    with pytest.raises(UserInputError, match="no grid file"):
+    with pytest.raises(ValueError, match="no grid file"):
         make_delta_controller(params, ControllerConfig(gravity_grid=str(tmp_path / "missing.npz")))

@@ -5,7 +5,6 @@ import sys
 
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link.parameters import (
     FiveLinkParameters,
     default_parameters_text,
@@ -55,19 +54,19 @@ def test_the_printed_default_file_round_trips(tmp_path, five_link_params):
     ],
 )
 def test_bad_parameter_files_are_refused_naming_the_field(tmp_path, text, field):
-    with pytest.raises(UserInputError, match=field) as error:
+    with pytest.raises(ValueError, match=field) as error:
         load_five_link_parameters(write(tmp_path, text))
     assert "\n" not in str(error.value)
 
 
 def test_missing_file_is_a_user_error(tmp_path):
-    with pytest.raises(UserInputError, match="cannot read"):
+    with pytest.raises(ValueError, match="cannot read"):
         load_five_link_parameters(tmp_path / "nope.yaml")
 
 
 def test_an_unloaded_dataclass_is_not_a_device():
     """The dataclass holds no numbers of its own: forgetting to load the file cannot pass validation."""
-    with pytest.raises(UserInputError, match="finite"):
+    with pytest.raises(ValueError, match="finite"):
         FiveLinkParameters().validate()
 
 

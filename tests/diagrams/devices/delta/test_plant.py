@@ -10,7 +10,6 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from hapticsim.diagrams.common.closed_chain import ClosedChainModel, loop_gap
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta import kinematics as kin
 from hapticsim.diagrams.devices.delta import statics
 from hapticsim.diagrams.devices.delta.grid import reachable_mask, workspace_grid
@@ -103,7 +102,7 @@ def test_the_platform_and_the_chain_ends_are_where_the_kinematics_puts_them(para
 
 def test_unreachable_positions_are_refused(sap):
     _, plant, elements = sap
-    with pytest.raises(UserInputError, match="out of the delta device's reach"):
+    with pytest.raises(ValueError, match="out of the delta device's reach"):
         consistent_positions(plant, elements, [5.0, 0.0, 0.0])
 
 

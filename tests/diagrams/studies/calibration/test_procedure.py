@@ -6,7 +6,6 @@ from concurrent.futures import Executor, Future
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.common.grid_file import load_grid
 from hapticsim.diagrams.devices.delta.inspection import home_position
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
@@ -110,12 +109,12 @@ def test_resume_refuses_other_settings_and_other_devices(tmp_path):
     out = tmp_path / "grid.npz"
     params = load_delta_parameters()
     calibrate_by_procedure("delta", params, COARSE_M, out, settings=QUICK, max_vertices=1)
-    with pytest.raises(UserInputError, match="other settings"):
+    with pytest.raises(ValueError, match="other settings"):
         calibrate_by_procedure("delta", params, COARSE_M, out, settings=ProcedureSettings(move_s=0.4, hold_s=0.3,
                                                                                           average_s=0.1), resume=True)
-    with pytest.raises(UserInputError, match="other parameters"):
+    with pytest.raises(ValueError, match="other parameters"):
         calibrate_by_procedure("delta", params, COARSE_M, out, settings=QUICK, resume=True, passive=True)
-    with pytest.raises(UserInputError, match="delta device"):
+    with pytest.raises(ValueError, match="delta device"):
         calibrate_by_procedure("five-link", load_five_link_parameters(), COARSE_M, out, settings=QUICK, resume=True)
 
 
@@ -133,7 +132,7 @@ def test_a_device_that_cannot_hold_a_vertex_leaves_it_invalid(tmp_path):
 
 @pytest.mark.parametrize("field, value", [("move_s", 0.0), ("kd", -1.0), ("average_s", 5.0)])
 def test_bad_settings_are_refused(field, value):
-    with pytest.raises(UserInputError, match=field):
+    with pytest.raises(ValueError, match=field):
         ProcedureSettings(**{field: value}).validate()
 
 

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.scenarios.scenario import Scenario, apply_overrides, load_scenario, with_backend
@@ -54,7 +53,7 @@ def test_builtin_scenario_is_a_linear_stage_on_the_simulated_device(scenario):
     assert isinstance(base.test_bed, LinearStage)
     assert not (base.controller.gravity or base.controller.inertia or base.controller.friction)
     assert base.controller.friction_estimate == base.backend.friction  # the estimate is the truth
-    with pytest.raises(UserInputError, match="LinearStage test bed needs the SimulatedDevice"):
+    with pytest.raises(ValueError, match="LinearStage test bed needs the SimulatedDevice"):
         Scenario(backend=DriverStub(), test_bed=LinearStage()).validate()
     assert not isinstance(with_backend(base, "stub").test_bed, LinearStage)
 
@@ -66,7 +65,7 @@ def test_linear_stage_yaml_tag_and_validation(tmp_path):
     assert loaded.test_bed == LinearStage(cruise_speed=0.3, direction=-1)
     for bad in ("{direction: 2}", "{jerk_time: 0.5}", "{acceleration: 0}", "{stiffness: -1.0}"):
         path.write_text(f"test_bed: !LinearStage {bad}\n")
-        with pytest.raises(UserInputError, match="LinearStage"):
+        with pytest.raises(ValueError, match="LinearStage"):
             load_scenario(str(path))
 
 

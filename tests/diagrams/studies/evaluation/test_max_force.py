@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 from samples import random_configurations
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.studies.evaluation.max_force import (
     DIRECTIONS,
@@ -160,15 +159,15 @@ def test_simulated_force_along_y_falls_beyond_its_limit_where_the_static_model_s
 
 
 def test_max_force_refuses_bad_arguments(model, five_link_params):
-    with pytest.raises(UserInputError, match="direction"):
+    with pytest.raises(ValueError, match="direction"):
         max_force_along(model, five_link_params, [0.0, 0.6, -0.3], [0.0, 0.0, 0.0])
-    with pytest.raises(UserInputError, match="theta"):
+    with pytest.raises(ValueError, match="theta"):
         max_force_along(model, five_link_params, [0.0, 0.6], [1.0, 0.0, 0.0])
-    with pytest.raises(UserInputError, match="max_current"):
+    with pytest.raises(ValueError, match="max_current"):
         max_force_along(model, five_link_params, [0.0, 0.6, -0.3], [1.0, 0.0, 0.0], max_current=-1.0)
-    with pytest.raises(UserInputError, match="axis"):
+    with pytest.raises(ValueError, match="axis"):
         force_sweep("w", [1.0], initial_q=[0.0, 0.6, -0.3])
-    with pytest.raises(UserInputError, match="commanded_N"):
+    with pytest.raises(ValueError, match="commanded_N"):
         force_sweep("x", [], initial_q=[0.0, 0.6, -0.3])
 
 

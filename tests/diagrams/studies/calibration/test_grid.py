@@ -7,7 +7,6 @@ import subprocess
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.common.grid_file import load_grid, parameter_fingerprint
 from hapticsim.diagrams.devices.delta import statics
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
@@ -54,18 +53,18 @@ def test_a_grid_file_round_trips(delta_grid, tmp_path):
 
 def test_wrong_truncated_or_foreign_files_are_refused(delta_grid, tmp_path):
     path = delta_grid.save(tmp_path / "g.npz")
-    with pytest.raises(UserInputError, match="five-link"):
+    with pytest.raises(ValueError, match="five-link"):
         load_grid(path, device="five-link")
     other = dataclasses.replace(load_delta_parameters(), m_e=0.5)
-    with pytest.raises(UserInputError, match="other parameters"):
+    with pytest.raises(ValueError, match="other parameters"):
         load_grid(path, fingerprint=parameter_fingerprint(other))
     truncated = tmp_path / "t.npz"
     truncated.write_bytes(path.read_bytes()[:2000])
-    with pytest.raises(UserInputError, match="truncated or corrupted"):
+    with pytest.raises(ValueError, match="truncated or corrupted"):
         load_grid(truncated)
     foreign = tmp_path / "f.npz"
     np.savez(foreign, x=np.zeros(3))
-    with pytest.raises(UserInputError, match="truncated or corrupted|not a hapticsim"):
+    with pytest.raises(ValueError, match="truncated or corrupted|not a hapticsim"):
         load_grid(foreign)
 
 

@@ -4,7 +4,6 @@ of IK, and the 20 mm workspace grid has about the paper's 3023 vertices."""
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.common.errors import UserInputError
 from hapticsim.diagrams.devices.delta import kinematics as kin
 from hapticsim.diagrams.devices.delta.grid import workspace_grid
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
@@ -86,9 +85,9 @@ def test_inverse_kinematics_refuses_unreachable_and_out_of_limit_points(params, 
     assert kin.inverse_kinematics(params, [0.0, 0.0, 0.0]) is None  # reachable only outside the limits
     q = kin.inverse_kinematics(params, grid20.points[0])
     assert q is not None and q.shape == (2, 3)
-    with pytest.raises(UserInputError, match="p must"):
+    with pytest.raises(ValueError, match="p must"):
         kin.inverse_kinematics(params, [0.1, 0.2])
-    with pytest.raises(UserInputError, match="chain"):
+    with pytest.raises(ValueError, match="chain"):
         kin.chain_end(params, 3, [0.0, 2.0, 0.0])
 
 
@@ -135,7 +134,7 @@ def test_vertex_count_scales_as_the_inverse_cube_of_the_spacing(params, grid20):
 def test_a_larger_singularity_margin_removes_vertices(params, grid20):
     strict = workspace_grid(params, 0.02, singularity_margin=0.2)
     assert 0 < strict.count < grid20.count
-    with pytest.raises(UserInputError, match="spacing"):
+    with pytest.raises(ValueError, match="spacing"):
         workspace_grid(params, 0.0)
-    with pytest.raises(UserInputError, match="singularity_margin"):
+    with pytest.raises(ValueError, match="singularity_margin"):
         workspace_grid(params, 0.02, singularity_margin=1.5)
