@@ -2,7 +2,7 @@
 
 Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}` or `!DriverStub
 {...}`) and the test bed (`!Free {}`, `!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand
-{...}`, fields and units in diagrams/test_beds.py). Unknown keys are refused.
+{...}`, fields and units in diagrams/test_beds/). Unknown keys are refused.
 """
 
 import copy
@@ -20,7 +20,7 @@ from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.diagrams.devices.registry import DEVICES
-from hapticsim.diagrams.test_beds.beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, OperatorHand, TestBed
+from hapticsim.diagrams.test_beds import ForceClamp, Free, LinearStage, OperatorHand, TestBed
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
@@ -74,12 +74,11 @@ class Scenario:
                         "backend.time_step must equal controller.period (the plant steps once per "
                         f"control period; got {self.backend.time_step} and {self.controller.period})"
                     )
-            if isinstance(self.test_bed, SENSOR_TEST_BEDS):
-                self.test_bed.validate()
-                if not isinstance(self.backend, SimulatedDevice):
-                    raise ValueError(
-                        f"a {type(self.test_bed).__name__} test bed needs the SimulatedDevice backend"
-                    )
+            self.test_bed.validate()
+            if self.test_bed.needs_plant and not isinstance(self.backend, SimulatedDevice):
+                raise ValueError(
+                    f"a {type(self.test_bed).__name__} test bed needs the SimulatedDevice backend"
+                )
         except ValueError as error:
             raise ValueError(f"{name}: {error}") from None
         return self
@@ -164,7 +163,8 @@ def with_backend(scenario: Scenario, backend: str | None) -> Scenario:
         scenario.backend = SimulatedDevice(time_step=scenario.controller.period)
     elif backend == "stub" and not isinstance(scenario.backend, DriverStub):
         scenario.backend = DriverStub()
-        scenario.test_bed = Free()  # a stub has no plant for a test bed to hold
+        if scenario.test_bed.needs_plant:
+            scenario.test_bed = Free()  # a stub has no plant for a test bed to hold
     return scenario.validate(f"scenario with --backend {backend}")
 
 

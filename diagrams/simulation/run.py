@@ -15,17 +15,12 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
-from hapticsim.diagrams.common import metrics
 from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, FAULT
 from hapticsim.diagrams.devices.registry import DeviceBinding, device_binding
 from hapticsim.diagrams.scenarios.scenario import Scenario
-from hapticsim.diagrams.test_beds import stage_metrics
-from hapticsim.diagrams.test_beds.beds import SENSOR_TEST_BEDS, ForceClamp, LinearStage, OperatorHand
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
-
-FORCE_SETTLING_TIME = 0.5  # s, force errors count from here on (the transient of the step is over)
 
 
 @dataclass
@@ -140,12 +135,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     if station.mechanism is not None:
         log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state"), "plant_state")
         log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "joint_torque"), "joint_torque")
-        if isinstance(scenario.test_bed, SENSOR_TEST_BEDS):
-            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "sensor_force"), "sensor_force")
-        if isinstance(scenario.test_bed, LinearStage):
-            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "stage_state"), "stage_state")
-        if isinstance(scenario.test_bed, OperatorHand):
-            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "hand_position"), "hand_position")
+        for signal in scenario.test_bed.signals:  # the test bed's instruments
+            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + signal), signal)
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(
                 builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
@@ -225,7 +216,8 @@ def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
 
 
 def summarize(log: SimulationLog) -> dict:
-    """The summary JSON of a run: scenario, duration, real-time factor and the scenario's metrics."""
+    """The summary JSON of a run: scenario, duration, real-time factor, and the test bed's metrics
+    (its summarize)."""
     out = {
         "scenario": log.name,
         "duration_s": float(log.time[-1]),
@@ -234,22 +226,5 @@ def summarize(log: SimulationLog) -> dict:
         "max_abs_current_A": float(np.abs(log.signals["motor_current"]).max()),
         "fault": bool(log.signals["fault"].max() > 0),
     }
-    if isinstance(log.scenario.test_bed, ForceClamp):
-        out["desired_force_N"] = list(map(float, log.scenario.desired_force))
-        # Undefined (null) for a run that ends before the force has settled.
-        out["force_error_N"] = (
-            metrics.force_error(log.time, log.signals["sensor_force"], log.signals["desired_force"],
-                                after=FORCE_SETTLING_TIME)
-            if log.time[-1] >= FORCE_SETTLING_TIME else None
-        )
-    elif isinstance(log.scenario.test_bed, OperatorHand):
-        # What the operator had to apply: the hand's force on the handle, largest per axis once it moves.
-        moving = log.time >= log.scenario.test_bed.start_time
-        hand_force = -log.signals["sensor_force"][moving]
-        out["max_hand_force_N"] = np.abs(hand_force).max(axis=0).tolist() if hand_force.size else None
-    elif isinstance(log.scenario.test_bed, LinearStage):
-        # The parasitic force (Fig. 10): peak_N, tail_N, ringing_N (null where the run is too short).
-        out.update(stage_metrics.stage_metrics(log.time, log.signals["sensor_force"], log.scenario.test_bed))
-    else:
-        out["handle_drift_m"] = metrics.handle_drift(log.signals["handle_position"])
+    out.update(log.scenario.test_bed.summarize(log.time, log.signals, log.scenario))
     return out

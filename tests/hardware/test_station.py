@@ -9,7 +9,7 @@ from hapticsim.diagrams.devices.five_link.parameters import load_five_link_param
 from hapticsim.diagrams.devices.five_link.station_plant import five_link_mechanism
 from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario, with_backend
 from hapticsim.diagrams.simulation.run import build_scenario, simulate
-from hapticsim.diagrams.test_beds.beds import Free
+from hapticsim.diagrams.test_beds import Free
 from hapticsim.hardware.driver_stub import DriverStub, StubDriver
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import make_station

@@ -4,7 +4,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 from hapticsim.diagrams.devices.delta.plant import ACTUATED_JOINTS, add_delta_plant
-from hapticsim.diagrams.test_beds.beds import TestBed, add_test_bed_instruments, add_test_bed_physics
+from hapticsim.diagrams.test_beds import TestBed, add_test_bed_instruments, add_test_bed_physics
 from hapticsim.hardware.simulated_device import MechanismPlant
 
 

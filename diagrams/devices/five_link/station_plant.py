@@ -5,7 +5,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 from hapticsim.diagrams.devices.five_link.plant import ACTUATED_JOINTS, add_five_link_plant
-from hapticsim.diagrams.test_beds.beds import TestBed, add_test_bed_instruments, add_test_bed_physics
+from hapticsim.diagrams.test_beds import TestBed, add_test_bed_instruments, add_test_bed_physics
 from hapticsim.hardware.simulated_device import MechanismPlant
 
 

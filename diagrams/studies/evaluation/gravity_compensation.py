@@ -43,7 +43,7 @@ from hapticsim.diagrams.studies.calibration.procedure import (
     calibrate_by_procedure,
     holds_calibration,
 )
-from hapticsim.diagrams.test_beds.beds import ForceClamp, OperatorHand
+from hapticsim.diagrams.test_beds import ForceClamp, OperatorHand
 
 PAPER = {"max_torque_reduction_percent": -45.43, "none_max_z_force_N": 8.0, "passive_reduction_percent": -41.96,
          "combined_reduction_percent": -94.98, "combined_max_z_force_N": 0.49, "force_display_deviation_N": 0.6}

@@ -5,7 +5,7 @@ and the handle, what an operator moving the handle would feel of the device's ow
 friction: a peak while the stage accelerates (inertia), a tail at constant speed (Coulomb friction),
 and, with friction compensation, a ringing the authors put down to the delay of the filtered speed and
 acceleration. hapticsim runs the built-in scenario `five-link-parasitic-force` (a LinearStage test bed,
-diagrams/test_beds.py) for the paper's three compensation cases and reduces each run's sensor force
+diagrams/test_beds/linear_stage.py) for the paper's three compensation cases and reduces each run's sensor force
 F_x to three numbers, by the metric functions below (pure functions of arrays).
 
 Windows, from the stage's profile: t0 = start of the acceleration, t1 = its end (the cruise begins).
@@ -44,7 +44,7 @@ motor turn) the ringing falls to 0.02 N and the peaks to 2.2 N (dynamics) and 1.
 from collections.abc import Callable, Sequence
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
-from hapticsim.diagrams.test_beds.stage_metrics import (  # noqa: F401 (re-exported: the experiment's metrics)
+from hapticsim.diagrams.test_beds.linear_stage import (  # noqa: F401 (re-exported: the experiment's metrics)
     PEAK_GRACE_S,
     REST_WINDOW_S,
     RINGING_WINDOW_S,

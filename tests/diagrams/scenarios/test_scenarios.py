@@ -8,7 +8,7 @@ import pytest
 
 from hapticsim.diagrams.common import metrics
 from hapticsim.diagrams.scenarios.scenario import apply_overrides, builtin_scenario_names, load_scenario, with_backend
-from hapticsim.diagrams.test_beds.beds import ForceClamp
+from hapticsim.diagrams.test_beds import ForceClamp
 from hapticsim.hardware.driver_stub import DriverStub
 
 
@@ -108,7 +108,7 @@ def test_simulate_cli_user_errors(args):
 
 def test_the_delta_test_bed_scenarios_load_and_summarize():
     from hapticsim.diagrams.simulation.run import simulate, summarize
-    from hapticsim.diagrams.test_beds.beds import OperatorHand
+    from hapticsim.diagrams.test_beds import OperatorHand
 
     _, display = load_scenario("delta-force-display")
     assert isinstance(display.test_bed, ForceClamp) and display.passive_compensation

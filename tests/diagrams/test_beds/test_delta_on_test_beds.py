@@ -9,7 +9,7 @@ import pytest
 from hapticsim.diagrams.common import metrics
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate
-from hapticsim.diagrams.test_beds.beds import ForceClamp, LinearStage
+from hapticsim.diagrams.test_beds import ForceClamp, LinearStage
 
 
 def delta_on(test_bed, **fields):

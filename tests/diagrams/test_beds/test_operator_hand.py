@@ -9,9 +9,10 @@ from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.delta.statics import gravity_balance
 from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
 from hapticsim.diagrams.simulation.run import simulate
-from hapticsim.diagrams.test_beds.beds import PATH_OVERSHOOT_BOUND, OperatorHand
+from hapticsim.diagrams.test_beds import OperatorHand
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
+from hapticsim.systems.instruments.hand_path import PATH_OVERSHOOT_BOUND
 
 
 def test_the_path_is_the_seeds_whatever_the_duration_asked():

@@ -13,7 +13,7 @@ from hapticsim.diagrams.devices.five_link.parameters import load_five_link_param
 from hapticsim.diagrams.scenarios.scenario import Scenario, apply_overrides, load_scenario, with_backend
 from hapticsim.diagrams.simulation.run import simulate, summarize
 from hapticsim.diagrams.studies.evaluation import parasitic_force as pf
-from hapticsim.diagrams.test_beds.beds import LinearStage
+from hapticsim.diagrams.test_beds import LinearStage
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.systems.compensation.friction import friction_torque
 

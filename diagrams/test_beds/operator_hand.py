@@ -1,0 +1,110 @@
+"""An operator's hand that holds the handle through a soft grasp and moves it along a random smooth path."""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hapticsim.diagrams.test_beds.base import TestBedBase
+from hapticsim.systems.instruments.hand_grasp import OperatorHandGrasp
+from hapticsim.systems.instruments.hand_path import HandPath
+
+
+@dataclass
+class OperatorHand(TestBedBase):
+    """An operator's hand holds the handle and moves it along a random smooth path (`!OperatorHand {...}`).
+
+    The grasp is a translational spring-damper (stiffness, damping) between the handle point and the
+    hand's point, with no torque stiffness (the handle may turn in the hand). The hand's point starts at
+    the handle's initial position and holds still there until start_time; from then on it moves through
+    waypoints one every segment_time: waypoint 0 is the start point, the others are drawn uniformly in
+    the box start +- amplitude_m (per axis) from numpy's default_rng(seed), and a C2 cubic spline with
+    zero velocity at its start joins them (`path(t)`: offset from the start and velocity). The same seed
+    gives the same path, whatever duration is simulated (systems/instruments/hand_path.py). The spline
+    passes through the waypoints, but between them it swings past the box: by at most
+    PATH_OVERSHOOT_BOUND times the amplitude per axis, and over 100 waypoints its largest excursion is
+    typically about 1.25 times the amplitude.
+
+    The hand's force on the handle is F = -k (p - p_start - x_hand(t)) - c (v - v_hand(t)), applied at
+    the handle point. The instrument reads what a force sensor in the hand would: the force the handle
+    exerts on the hand, -F = k (p - p_hand) + c (v - v_hand), in the base frame (ForceClamp's sensor's
+    convention, with the hand's point for its anchor): holding a device that sags it reads the device's
+    weight at the handle, pointing down. It also gives the hand's point, start + x_hand(t).
+
+    Defaults and why. stiffness 300 N/m: a relaxed human grasp, soft next to the clamp's 3e4 N/m; the
+    handle lags the hand by force / k (3 N of the device's inertia or uncompensated weight shows as
+    1 cm), and with the handle's effective mass (0.2 to 0.3 kg for the five-link device, about 0.65 kg
+    for the delta along x) the grasp resonates at 3 to 6 Hz, above the path's content. damping
+    5 N*s/m: a lightly damped grasp (damping ratio about 0.2 to 0.3 for those masses). Both are integrated
+    stably by the explicit 1 ms step (k h^2 / m and c h / m are far below 1). amplitude_m 3 cm per
+    axis: a small exploratory motion, inside what both devices reach from their home positions, the
+    overshoot above included. segment_time 1 s: a slow movement (about 5 cm/s on average, 0.1 m/s at
+    most), whose frequencies (below 1 Hz) stay well under the grasp's resonance, so the handle follows
+    quasi-statically. start_time 0.2 s: the hand holds still while the run's initial transients (the
+    controller's filters, a step of desired force) pass, as the force-display scenarios start their
+    force at 0.2 s. seed 0: a fixed path by default.
+
+    Signals: sensor_force (3, N, base frame) and hand_position (3, m, base frame). Summary:
+    max_hand_force_N, the largest hand force per axis once the hand moves.
+    """
+
+    stiffness: float = 300.0  # N/m, the grasp (a relaxed hand)
+    damping: float = 5.0  # N*s/m, the grasp
+    amplitude_m: list[float] = field(default_factory=lambda: [0.03, 0.03, 0.03])  # m, waypoint box half-widths
+    segment_time: float = 1.0  # s, time between waypoints
+    start_time: float = 0.2  # s, the hand holds still at the start until then
+    seed: int = 0  # seeds the waypoints (numpy default_rng)
+
+    signals = ("sensor_force", "hand_position")
+
+    def validate(self):
+        if not (self.stiffness > 0 and self.damping >= 0 and math.isfinite(self.stiffness)
+                and math.isfinite(self.damping)):
+            raise ValueError(
+                f"OperatorHand needs stiffness > 0 and damping >= 0 (got {self.stiffness}, {self.damping})"
+            )
+        if len(self.amplitude_m) != 3 or not all(math.isfinite(a) and a >= 0 for a in self.amplitude_m):
+            raise ValueError(f"OperatorHand.amplitude_m needs 3 values >= 0 in m (got {self.amplitude_m})")
+        if not (self.segment_time > 0 and math.isfinite(self.segment_time)):
+            raise ValueError(f"OperatorHand.segment_time must be positive (got {self.segment_time} s)")
+        if not (self.start_time >= 0 and math.isfinite(self.start_time)):
+            raise ValueError(f"OperatorHand.start_time must not be negative (got {self.start_time} s)")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"OperatorHand.seed must be a whole number >= 0 (got {self.seed})")
+        return self
+
+    def _hand_path(self) -> HandPath:
+        return HandPath(self.seed, tuple(self.amplitude_m), self.segment_time, self.start_time)
+
+    def waypoints(self, count: int) -> np.ndarray:
+        """The first `count` waypoints (count, 3), m from the start; waypoint 0 is the start itself.
+
+        Drawn in sequence from the seed, so a longer list begins with a shorter one.
+        """
+        return self._hand_path().waypoints(count)
+
+    def path(self, t):
+        """(position (..., 3) m relative to the start, velocity (..., 3) m/s) of the hand at time(s) t (s)."""
+        return self._hand_path()(t)
+
+    def add_physics(self, plant, handle, anchor_position) -> None:
+        self.validate()  # no bodies: the hand's force is applied through the plant's input
+
+    def add_instruments(self, builder, plant, handle, anchor_position):
+        grasp = builder.AddNamedSystem(
+            "operator_hand",
+            OperatorHandGrasp(handle.body().index(), handle.GetFixedPoseInBodyFrame().translation(), anchor_position,
+                              self.stiffness, self.damping, amplitude_m=self.amplitude_m,
+                              segment_time=self.segment_time, start_time=self.start_time, seed=self.seed),
+        )
+        builder.Connect(plant.get_body_poses_output_port(), grasp.get_input_port(0))
+        builder.Connect(plant.get_body_spatial_velocities_output_port(), grasp.get_input_port(1))
+        builder.Connect(grasp.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+        return {"sensor_force": grasp.GetOutputPort("sensor_force"),
+                "hand_position": grasp.GetOutputPort("hand_position")}
+
+    def summarize(self, time, signals, scenario) -> dict:
+        # What the operator had to apply: the hand's force on the handle, largest per axis once it moves.
+        moving = time >= self.start_time
+        hand_force = -signals["sensor_force"][moving]
+        return {"max_hand_force_N": np.abs(hand_force).max(axis=0).tolist() if hand_force.size else None}
