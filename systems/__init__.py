@@ -1,1 +1,2 @@
-"""LeafSystems of the force-control chain; each knows only its own signals, nothing of devices or scenarios."""
+"""LeafSystems of the force-control chain and of the test beds' instruments; each knows only its own signals,
+nothing of devices or scenarios."""
