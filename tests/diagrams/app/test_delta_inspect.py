@@ -1,16 +1,16 @@
 """`hapticsim inspect delta` as a user runs it."""
 
 import json
-import subprocess
 
 import numpy as np
+from cli import run_cli
 
 KEYS = {"p_m", "joint_angles_rad", "end_force_N", "motor_torque_Nm", "active_jacobian", "potential_energy_J",
         "reachable", "parameters"}
 
 
 def run(*args):
-    return subprocess.run(["hapticsim", "inspect", "delta", *args], capture_output=True, text=True, timeout=120)
+    return run_cli("inspect", "delta", *args)
 
 
 def test_inspect_delta_json_at_home_is_a_consistent_static_balance():

@@ -1,9 +1,9 @@
 """`hapticsim inspect five-link --json` and `hapticsim params five-link`, as a user runs them."""
 
 import json
-import subprocess
 
 import numpy as np
+from cli import run_cli
 
 from hapticsim.diagrams.devices.five_link import analytic
 
@@ -14,7 +14,7 @@ SYMBOLS = {
 
 
 def hapticsim(*args):
-    result = subprocess.run(["hapticsim", *args], capture_output=True, text=True, timeout=120)
+    result = run_cli(*args)
     assert result.returncode == 0, result.stderr
     return result.stdout
 

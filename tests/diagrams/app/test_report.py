@@ -2,13 +2,13 @@
 
 import json
 import re
-import subprocess
 
 import pytest
+from cli import run_cli, run_installed
 
 
-def hapticsim(*args, timeout=600):
-    result = subprocess.run(["hapticsim", *args], capture_output=True, text=True, timeout=timeout)
+def hapticsim(*args):
+    result = run_cli(*args)
     assert result.returncode == 0, result.stderr
     return result
 
@@ -16,7 +16,9 @@ def hapticsim(*args, timeout=600):
 @pytest.fixture(scope="module")
 def report_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    result = hapticsim("report", "--quick", "--out", str(out))
+    # End to end: the installed command, as a user runs the main job.
+    result = run_installed("report", "--quick", "--out", str(out))
+    assert result.returncode == 0, result.stderr
     assert "parasitic-force" in result.stderr and "workspace" in result.stderr  # progress was shown
     return out
 
@@ -77,7 +79,7 @@ def test_delta_experiment_input_errors_are_one_line(tmp_path):
     for args, message in ((["force-display", "--workers", "0"], "--workers"),
                           (["force-display", "--grid", str(tmp_path / "missing.npz")], "no grid file"),
                           (["parasitic-force", "--grid", "x.npz"], "delta experiments")):
-        result = subprocess.run(["hapticsim", "experiment", *args], capture_output=True, text=True, timeout=60)
+        result = run_cli("experiment", *args)
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
@@ -93,6 +95,5 @@ def test_evaluate_json_has_exactly_the_documented_keys(tmp_path):
 def test_bad_parameter_file_stops_evaluate_with_one_line(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("M_A: 1.0\n")
-    result = subprocess.run(["hapticsim", "evaluate", "five-link", "--params", str(bad)],
-                            capture_output=True, text=True, timeout=120)
+    result = run_cli("evaluate", "five-link", "--params", str(bad))
     assert result.returncode == 2 and "M_A" in result.stderr and "Traceback" not in result.stderr

@@ -1,10 +1,10 @@
 """Scenario files, overrides and the `hapticsim simulate` command as a user runs them."""
 
 import json
-import subprocess
 
 import numpy as np
 import pytest
+from cli import run_cli, run_installed
 
 from hapticsim.diagrams.common import metrics
 from hapticsim.diagrams.scenarios.scenario import apply_overrides, builtin_scenario_names, load_scenario, with_backend
@@ -75,10 +75,8 @@ def test_metrics():
 
 def test_simulate_cli_writes_log_figure_and_summary(tmp_path):
     summary_path = tmp_path / "summary.json"
-    result = subprocess.run(
-        ["hapticsim", "simulate", "five-link-force-display", "--duration", "0.6", "--out", str(tmp_path),
-         "--json", str(summary_path), "--set", "desired_force=[0, 2.0, 0]"],
-        capture_output=True, text=True, timeout=300)
+    result = run_cli("simulate", "five-link-force-display", "--duration", "0.6", "--out", str(tmp_path),
+                     "--json", str(summary_path), "--set", "desired_force=[0, 2.0, 0]")
     assert result.returncode == 0, result.stderr
     summary = json.loads(summary_path.read_text())
     assert {"scenario", "duration_s", "realtime_factor", "desired_force_N", "force_error_N"} <= set(summary)
@@ -90,9 +88,8 @@ def test_simulate_cli_writes_log_figure_and_summary(tmp_path):
 
 
 def test_simulate_cli_hold_summary_on_the_stub(tmp_path):
-    result = subprocess.run(
-        ["hapticsim", "simulate", "five-link-hold", "--backend", "stub", "--duration", "0.2", "--out", str(tmp_path)],
-        capture_output=True, text=True, timeout=300)
+    # End to end: the installed command.
+    result = run_installed("simulate", "five-link-hold", "--backend", "stub", "--duration", "0.2", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     summary = json.loads((tmp_path / "five-link-hold.json").read_text())
     assert summary["backend"] == "stub" and summary["handle_drift_m"] == 0.0
@@ -101,7 +98,7 @@ def test_simulate_cli_hold_summary_on_the_stub(tmp_path):
 @pytest.mark.parametrize("args", [["simulate", "nope"], ["simulate", "five-link-hold", "--set", "x=1"],
                                   ["simulate", "five-link-hold", "--duration", "-1"]])
 def test_simulate_cli_user_errors(args):
-    result = subprocess.run(["hapticsim", *args], capture_output=True, text=True, timeout=120)
+    result = run_installed(*args, timeout=120)  # end to end: exit status and stderr of the real process
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert result.stderr.strip().count("\n") == 0
 

@@ -1,9 +1,8 @@
 """Parameter files: defaults load and validate; every kind of bad file gives a one-line error naming the field."""
 
-import subprocess
-import sys
 
 import pytest
+from cli import run_cli
 
 from hapticsim.diagrams.devices.five_link.parameters import (
     FiveLinkParameters,
@@ -68,11 +67,6 @@ def test_an_unloaded_dataclass_is_not_a_device():
     """The dataclass holds no numbers of its own: forgetting to load the file cannot pass validation."""
     with pytest.raises(ValueError, match="finite"):
         FiveLinkParameters().validate()
-
-
-def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "hapticsim.diagrams.app.cli", *args],
-                          capture_output=True, text=True, timeout=120)
 
 
 @pytest.mark.parametrize(

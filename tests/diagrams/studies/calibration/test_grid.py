@@ -2,10 +2,10 @@
 
 import dataclasses
 import json
-import subprocess
 
 import numpy as np
 import pytest
+from cli import run_cli
 
 from hapticsim.diagrams.common.grid_file import load_grid, parameter_fingerprint
 from hapticsim.diagrams.devices.delta import statics
@@ -70,15 +70,13 @@ def test_wrong_truncated_or_foreign_files_are_refused(delta_grid, tmp_path):
 
 def test_grid_cli_info_and_query(tmp_path):
     path = tmp_path / "d.npz"
-    assert subprocess.run(["hapticsim", "calibrate", "delta", "--spacing", "0.03", "--out", str(path)],
-                          capture_output=True, text=True, timeout=120).returncode == 0
-    info = json.loads(subprocess.run(["hapticsim", "grid", "info", str(path), "--json"],
-                                     capture_output=True, text=True, timeout=60).stdout)
+    assert run_cli("calibrate", "delta", "--spacing", "0.03", "--out", str(path)).returncode == 0
+    info = json.loads(run_cli("grid", "info", str(path), "--json").stdout)
     assert {"device", "origin_m", "spacing_m", "shape", "valid_count", "method"} <= set(info)
     assert info["device"] == "delta" and info["spacing_m"] == 0.03
     home = [0.28, 0.0, -0.14]
-    answer = json.loads(subprocess.run(["hapticsim", "grid", "query", str(path), "--p", ",".join(map(str, home)),
-                                        "--json"], capture_output=True, text=True, timeout=60).stdout)
+    answer = json.loads(run_cli("grid", "query", str(path), "--p", ",".join(map(str, home)),
+                                        "--json").stdout)
     assert {"force_N", "weights", "valid_vertices"} <= set(answer)
     assert sum(answer["weights"]) == pytest.approx(1.0)
     # Interpolated, not exact: within a few per cent of the statics at a point between vertices.
@@ -87,15 +85,14 @@ def test_grid_cli_info_and_query(tmp_path):
     for flags, message in ((["--method", "procedure", "--workers", "0"], "workers"),
                            (["--method", "model", "--resume"], "options of --method procedure"),
                            (["--spacing", "-0.02"], "--spacing")):
-        result = subprocess.run(["hapticsim", "calibrate", "delta", *flags, "--out", str(tmp_path / "x.npz")],
-                                capture_output=True, text=True, timeout=60)
+        result = run_cli("calibrate", "delta", *flags, "--out", str(tmp_path / "x.npz"))
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
 def test_grid_study_error_shrinks_with_the_spacing_and_picks_the_coarsest_passing_one(tmp_path):
     path = tmp_path / "study.json"
-    result = subprocess.run(["hapticsim", "grid-study", "delta", "--spacings", "0.02,0.03,0.04", "--json", str(path),
-                             "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    result = run_cli("grid-study", "delta", "--spacings", "0.02,0.03,0.04", "--json", str(path),
+                             "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     study = json.loads(path.read_text())
     assert {"spacing_m", "max_deviation_N", "vertices", "chosen_spacing_m"} <= set(study)

@@ -1,10 +1,10 @@
 """The grid-spacing study on the five-link device: true forces, interpolation at the vertices, the chosen spacing."""
 
 import json
-import subprocess
 
 import numpy as np
 import pytest
+from cli import run_cli
 
 from hapticsim.diagrams.devices.five_link import analytic
 from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics
@@ -84,8 +84,8 @@ def test_defaults_start_at_10_mm_for_the_five_link_device():
 
 def test_cli_runs_the_five_link_study(tmp_path):
     path = tmp_path / "study.json"
-    result = subprocess.run(["hapticsim", "grid-study", "five-link", "--spacings", "0.04,0.05", "--json", str(path),
-                             "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
+    result = run_cli("grid-study", "five-link", "--spacings", "0.04,0.05", "--json", str(path),
+                             "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     study = json.loads(path.read_text())
     assert study["device"] == "five-link" and study["spacing_m"] == [0.04, 0.05]

@@ -4,6 +4,7 @@ five-link device's counterbalances."""
 
 import numpy as np
 import pytest
+from cli import run_cli
 
 from hapticsim.diagrams.devices.delta.grid import workspace_grid
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
@@ -115,11 +116,9 @@ def test_five_link_counterbalances_lower_the_gravity_torque(five_link_params):
 
 def test_optimize_passive_cli_writes_the_documented_json_and_figures(tmp_path):
     import json
-    import subprocess
 
     path = tmp_path / "delta.json"
-    result = subprocess.run(["hapticsim", "optimize-passive", "delta", "--out", str(tmp_path), "--json", str(path)],
-                            capture_output=True, text=True, timeout=300)
+    result = run_cli("optimize-passive", "delta", "--out", str(tmp_path), "--json", str(path))
     assert result.returncode == 0, result.stderr
     data = json.loads(path.read_text())
     assert {"pareto", "chosen", "max_torque_none_Nm", "max_torque_passive_Nm", "reduction_percent"} <= set(data)
