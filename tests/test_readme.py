@@ -1,0 +1,32 @@
+"""README.md's Python example runs as written and computes what the README says it does."""
+
+import re
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def python_example(section: str) -> str:
+    """The first ```python block under the README heading `## {section}`."""
+    text = README.read_text()
+    body = text.split(f"\n## {section}\n", 1)[1].split("\n## ", 1)[0]
+    match = re.search(r"^```python\n(.*?)^```", body, re.S | re.M)
+    assert match, f"README.md: no python block under '## {section}'"
+    return match.group(1)
+
+
+def test_use_it_from_python_example(capsys):
+    namespace = {}
+    exec(compile(python_example("Use it from Python"), str(README), "exec"), namespace)
+    runs = namespace["runs"]
+    compensated, uncompensated = runs["compensated"], runs["uncompensated"]
+    for log in runs.values():
+        assert abs(log.time[-1] - 0.5) < 1e-9
+    # Gravity compensated, the released handle holds still (the scenario's own metric).
+    summary = namespace["hapticsim"].summarize(compensated)
+    assert summary["handle_drift_m"] < 1e-4
+    # Without it, the same device released at rest falls: the handle goes down, and far.
+    z = uncompensated.signals["handle_position"][:, 2]
+    assert z[0] - z[-1] > 0.1
+    assert not uncompensated.signals["motor_current"].any()  # nothing held it: no current was sent
+    assert "compensated: handle z" in capsys.readouterr().out
