@@ -30,3 +30,14 @@ def test_use_it_from_python_example(capsys):
     assert z[0] - z[-1] > 0.1
     assert not uncompensated.signals["motor_current"].any()  # nothing held it: no current was sent
     assert "compensated: handle z" in capsys.readouterr().out
+
+
+def test_ci_runs_the_readme_commands():
+    # .ci/run promises to install and test exactly as README.md says; a new step must land in both.
+    ci_lines = (README.parent / ".ci" / "run").read_text().splitlines()
+    body = README.read_text().split("\n## Get started\n", 1)[1].split("\n## ", 1)[0]
+    commands = re.findall(r"^```\n(.*?)\n```", body, re.S | re.M)
+    assert len(commands) == 2, commands
+    for command in commands:
+        # CI makes its own virtual environment; the rest of the line is what it runs.
+        assert command.rpartition(". .venv/bin/activate && ")[2] in ci_lines
