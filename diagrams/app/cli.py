@@ -6,6 +6,7 @@ which the library refuses input (InputFileError for a file), becomes one line on
 """
 
 import argparse
+import importlib.metadata
 import json
 import os
 import sys
@@ -326,6 +327,7 @@ def cmd_report(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="hapticsim", description="Models and evaluations of 3-DOF haptic devices.")
+    parser.add_argument("--version", action="version", version=f"hapticsim {importlib.metadata.version('hapticsim')}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     inspect = commands.add_parser("inspect", help="kinematics and dynamics of a device at a configuration")
