@@ -1,7 +1,9 @@
 """The public API: `import hapticsim` names the library's entry points, resolved on first use."""
 
+import re
 import subprocess
 import sys
+import textwrap
 from importlib.metadata import version
 
 import pytest
@@ -46,3 +48,12 @@ def test_import_is_light():
     code = "import sys, hapticsim; print('pydrake' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_docstring_example_runs():
+    # The indented block of the module docstring, as written there.
+    example = textwrap.dedent(re.search(r"\n((?:    .+\n)(?:    .*\n|\n)*)", hapticsim.__doc__).group(1))
+    namespace = {}
+    exec(example, namespace)
+    assert namespace["log"].time[-1] == pytest.approx(0.5)
+    assert "digraph" in namespace["built"].diagram.GetGraphvizString()
