@@ -1,5 +1,5 @@
 # Built-in scenarios of `hapticsim simulate NAME`. Every field is documented (with its unit) in
-# diagrams/scenarios.py; a field left out keeps its default there.
+# diagrams/scenarios/scenario.py; a field left out keeps its default there.
 
 five-link-hold:
   # Gravity compensation on, nobody at the handle: the handle must stay where it was released.

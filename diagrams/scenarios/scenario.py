@@ -2,7 +2,7 @@
 
 Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}` or `!DriverStub
 {...}`) and the test bed (`!Free {}`, `!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand
-{...}`, fields and units in diagrams/test_beds.py). Unknown keys are refused.
+{...}`, fields and units in diagrams/test_beds/). Unknown keys are refused.
 """
 
 import copy
