@@ -234,7 +234,8 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
                  names(five_link_figures)),
         _section("Delta-like device: passive gravity compensation", DELTA_PAPER, delta_passive_rows(optimization),
                  [f"Workspace: {grid.count} vertices on a 20 mm grid (paper: 3023). The paper prints no "
-                  "dimensions or masses; every delta parameter is chosen (diagrams/delta/default_parameters.yaml).",
+                  "dimensions or masses; every delta parameter is chosen "
+                  "(diagrams/devices/delta/default_parameters.yaml).",
                   "The mechanism's own mass is not in this statics: the paper has the pantographs balanced by "
                   "their own weight."],
                  names(delta_figures)),

@@ -41,7 +41,7 @@ five-link-free-fall:
 
 five-link-parasitic-force:
   # Fig. 9 / Fig. 10: a linear stage drags the handle along +x (5 m/s^2 up to 0.5 m/s, see LinearStage
-  # in diagrams/test_beds.py) while the device commands zero force; the sensor between stage and handle
+  # in diagrams/test_beds/) while the device commands zero force; the sensor between stage and handle
   # reads the parasitic force. Start at theta1 = +0.35 (x = -0.21 m); the constant-speed tail runs from
   # x = -0.125 m to its mirror point +0.125 m, where the run ends. Cases (`hapticsim experiment
   # parasitic-force`): none = all compensation off (as here), dynamics = gravity + inertia,

@@ -1,6 +1,6 @@
 """The `procedure` calibration method: what the delta paper's Section 5 does on the prototype, in simulation.
 
-At every candidate vertex a position controller (systems/handle_position_controller.py) drives the
+At every candidate vertex a position controller (systems/control/handle_position_controller.py) drives the
 simulated device there along a minimum-jerk path (move_s), holds it (hold_s), and the motor torques it
 commands, averaged over the last average_s of the hold, are the vertex's holding torques; the handle
 force it commands over the same window is the vertex's force. The simulated device is the one of a

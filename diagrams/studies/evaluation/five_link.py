@@ -1,7 +1,7 @@
 """The five-link device judged by its paper's four indices (Section 4.1).
 
 `evaluate_five_link` gives the JSON of `hapticsim evaluate five-link` and its figures;
-REPORT_NOTES are the five-link notes of the report (diagrams/report.py).
+REPORT_NOTES are the five-link notes of the report (diagrams/app/report.py).
 """
 
 from dataclasses import dataclass, field
@@ -136,7 +136,8 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
 
 REPORT_NOTES = [
     "Device parameters: lengths and joint limits fitted to the 60 x 30 x 80 cm workspace; masses, inertias "
-    "and counterbalances chosen (the paper prints none); K and G as printed (diagrams/five_link/default_parameters.yaml).",
+    "and counterbalances chosen (the paper prints none); K and G as printed "
+    "(diagrams/devices/five_link/default_parameters.yaml).",
     "Maximum force counts the 5 A current limit only (no thermal rating). The y and z forces exceed the paper's "
     "because y is the radial direction, carried by motors 2 and 3 together at a short lever.",
     "Bandwidth: the clamp's stiffness (3e4 N/m, fitted) resonates with the handle's mass; that resonance, not the "
