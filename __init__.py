@@ -1,7 +1,8 @@
 """hapticsim: simulate 3-DOF haptic devices and their force-control chain from Python.
 
-This folder (diagrams/api/) is installed as the `hapticsim` package itself (see package-dir in
-pyproject.toml); hapticsim.systems, hapticsim.diagrams and hapticsim.hardware are its subpackages.
+This file, at the top of the repository, is the `hapticsim` package (see package-dir in
+pyproject.toml); systems/, diagrams/ and hardware/ are its subpackages hapticsim.systems,
+hapticsim.diagrams and hapticsim.hardware.
 It names the few entry points a notebook or a script needs; everything else lives in those packages.
 
     import dataclasses
