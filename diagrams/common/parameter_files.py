@@ -9,26 +9,47 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.common.errors import InputFileError
+from hapticsim.diagrams.common.yaml_files import check_against_schema, read_yaml_mapping, schema_field_names
+
+# Every device's parameter schema by the device's name, so that a file written for one device and given
+# to another is named as what it is rather than refused key by key. Filled by each device's parameters
+# module as it is imported.
+_SCHEMAS: dict[str, type] = {}
+
+
+def register_parameter_schema(device: str, schema) -> None:
+    _SCHEMAS[device] = schema
 
 
 def load_parameters(schema, defaults_text: str, path: str | Path | None = None):
     """schema loaded from defaults_text (every field required), overridden by the file at path, validated.
 
-    A missing file, malformed YAML or an unknown key is an InputFileError naming the file.
+    A missing, empty or malformed file, an unknown key, a value of the wrong kind, or another device's
+    parameter file is an InputFileError naming the file (and the key and its line).
     """
     defaults = yaml_load_typed(schema=schema, data=defaults_text, allow_schema_with_no_yaml=False)
     if path is None:
         return defaults.validate("default parameters")
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise InputFileError(f"cannot read parameter file {path}: {error.strerror}") from None
+    text, node = read_yaml_mapping(path, "parameter file")
+    _refuse_another_devices_file(node, schema, path)
+    check_against_schema(node, schema, path)
     try:
         params = yaml_load_typed(schema=schema, data=text, defaults=defaults)
     except Exception as error:  # The yaml loader raises several types; all mean a malformed file.
         raise InputFileError(f"{path}: {first_line(error)}") from None
     return params.validate(str(path))
+
+
+def _refuse_another_devices_file(node, schema, path: Path) -> None:
+    keys = {key.value for key, _ in node.value}
+    if keys <= schema_field_names(schema):
+        return
+    this = next((name for name, s in _SCHEMAS.items() if s is schema), "this device")
+    for device, other in _SCHEMAS.items():
+        if other is not schema and keys <= schema_field_names(other):
+            raise InputFileError(f"{path} is a {device} parameter file, not a {this} one "
+                                 f"(`hapticsim params {this}` prints the {this} device's file)")
 
 
 def first_line(error: Exception) -> str:

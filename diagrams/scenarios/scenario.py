@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.parameter_files import first_line
+from hapticsim.diagrams.common.yaml_files import check_against_schema, read_yaml_mapping
 from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.diagrams.devices.registry import DEVICES
 from hapticsim.diagrams.test_beds import ForceClamp, Free, LinearStage, OperatorHand, TestBed
@@ -104,10 +105,8 @@ def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
         raise ValueError(
             f"unknown scenario {name_or_path!r}: give a built-in name ({', '.join(names)}) or a .yaml file"
         )
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise InputFileError(f"cannot read scenario file {path}: {error.strerror}") from None
+    text, node = read_yaml_mapping(path, "scenario file")
+    check_against_schema(node, Scenario, path)
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except Exception as error:  # the loader raises several types; all mean a malformed file
