@@ -121,57 +121,13 @@ def add_delta(
     """
     p = params
     instance = plant.AddModelInstance(name)
-    x_axis = np.array([1.0, 0.0, 0.0])
-
-    def body(body_name, mass, com):
-        if mass > 0:
-            M = SpatialInertia(mass, np.asarray(com, float),
-                               UnitInertia.SolidSphere(BODY_GYRATION_RADIUS).ShiftFromCenterOfMass(np.asarray(com, float)))
-        else:
-            M = SpatialInertia.Zero()
-        return plant.AddRigidBody(body_name, instance, M)
-
-    def frame(frame_name, parent: Frame, X):
-        return plant.AddFrame(FixedOffsetFrame(frame_name, parent, X))
-
     bodies, joints, loops = {}, {}, []
     for i in (1, 2):
-        U = body(f"upper_arm{i}", p.m_1, [0, p.l_C3P1, 0])
-        K = body(f"crank{i}", p.m_2, [0, p.l_C3P2, 0])
-        E = body(f"elbow_piece{i}", p.m_4, [0, -p.l_C2P4, 0])
-        Cp = body(f"coupler_link{i}", p.m_5, [0, p.l_C4P5, 0])
-        F = body(f"forearm{i}", p.m_3, [0, -p.l_C2P3, 0])
-        mount = frame(f"mount{i}", plant.world_frame(),
-                      RigidTransform(RotationMatrix(kinematics.chain_rotation(p, i)), kinematics.chain_mount(p, i)))
-        chain = {
-            "alpha": RevoluteJoint(f"alpha{i}", mount, U.body_frame(), x_axis),
-            "beta": RevoluteJoint(f"beta{i}", mount, K.body_frame(), x_axis),
-            "elbow": RevoluteJoint(f"elbow{i}", frame(f"upper_arm{i}_at_C2", U.body_frame(), RigidTransform([0, p.l_C2C3, 0])),
-                                   E.body_frame(), x_axis),
-            "coupler": RevoluteJoint(f"coupler{i}", frame(f"crank{i}_at_C4", K.body_frame(), RigidTransform([0, p.l_C3C4, 0])),
-                                     Cp.body_frame(), x_axis),
-            # About -z, so that the forearm frame is R_z(-gamma) of the elbow piece's.
-            "gamma": RevoluteJoint(f"gamma{i}", E.body_frame(), F.body_frame(), [0.0, 0.0, -1.0]),
-        }
-        for key, joint in chain.items():
-            joints[f"{key}{i}"] = plant.AddJoint(joint)
-        for key, limits in (("alpha", p.alpha_limits), ("beta", p.beta_limits), ("gamma", p.gamma_limits),
-                            ("elbow", p.beta_minus_alpha_limits)):
-            joints[f"{key}{i}"].set_position_limits([limits[0]], [limits[1]])
-        bodies.update({f"upper_arm{i}": U, f"crank{i}": K, f"elbow_piece{i}": E, f"coupler_link{i}": Cp, f"forearm{i}": F})
-        loops.append(LoopClosure(body_P=Cp, p_P=np.array([0.0, p.l_C2C3, 0.0]), body_Q=E, p_Q=np.array([0.0, p.l_C3C4, 0.0])))
+        _add_chain(plant, p, instance, i, bodies, joints)
+        loops.append(LoopClosure(body_P=bodies[f"coupler_link{i}"], p_P=np.array([0.0, p.l_C2C3, 0.0]),
+                                 body_Q=bodies[f"elbow_piece{i}"], p_Q=np.array([0.0, p.l_C3C4, 0.0])))
         loops.append(None)  # the platform loop, once the platform exists
-
-    carriage_x = body("carriage_x", 0.0, [0, 0, 0])
-    carriage_y = body("carriage_y", 0.0, [0, 0, 0])
-    platform = body("platform", p.m_e + p.m_aux, [0, 0, 0])
-    bodies.update({"carriage_x": carriage_x, "carriage_y": carriage_y, "platform": platform})
-    for joint_name, parent, child, axis in (
-        ("platform_x", plant.world_frame(), carriage_x.body_frame(), [1.0, 0.0, 0.0]),
-        ("platform_y", carriage_x.body_frame(), carriage_y.body_frame(), [0.0, 1.0, 0.0]),
-        ("platform_z", carriage_y.body_frame(), platform.body_frame(), [0.0, 0.0, 1.0]),
-    ):
-        joints[joint_name] = plant.AddJoint(PrismaticJoint(joint_name, parent, child, axis))
+    platform = _add_platform(plant, p, instance, bodies, joints)
     for i in (1, 2):
         loops[2 * i - 1] = LoopClosure(body_P=bodies[f"forearm{i}"], p_P=np.array([0.0, -p.l_C1C2, 0.0]),
                                        body_Q=platform, p_Q=kinematics.chain_offset(p, i))
@@ -179,12 +135,81 @@ def add_delta(
         for loop in loops:
             plant.AddBallConstraint(loop.body_P, loop.p_P, loop.body_Q, loop.p_Q)
     if passive:
-        counterweight = body("counterweight", p.counterweight_mass, [0, 0, 0])
+        counterweight = _body(plant, instance, "counterweight", p.counterweight_mass, [0, 0, 0])
         bodies["counterweight"] = counterweight
         joints["counterweight_z"] = plant.AddJoint(
             PrismaticJoint("counterweight_z", plant.world_frame(), counterweight.body_frame(), [0.0, 0.0, 1.0]))
         plant.AddCouplerConstraint(joints["counterweight_z"], joints["platform_z"], -1.0 / p.leverage, 0.0)
+    actuators = _add_actuators(plant, p, joints)
 
+    if visual and plant.geometry_source_is_registered():
+        _add_visuals(plant, p, bodies)
+
+    return DeltaElements(model_instance=instance, bodies=bodies, joints=joints, actuators=actuators,
+                         platform=platform.body_frame(), loops=loops, params=params)
+
+
+def _body(plant: MultibodyPlant, instance, body_name: str, mass: float, com) -> RigidBody:
+    """A body with its mass at com and the small rotational inertia of the module docstring (none if massless)."""
+    if mass > 0:
+        M = SpatialInertia(mass, np.asarray(com, float),
+                           UnitInertia.SolidSphere(BODY_GYRATION_RADIUS).ShiftFromCenterOfMass(np.asarray(com, float)))
+    else:
+        M = SpatialInertia.Zero()
+    return plant.AddRigidBody(body_name, instance, M)
+
+
+def _frame(plant: MultibodyPlant, frame_name: str, parent: Frame, X) -> Frame:
+    return plant.AddFrame(FixedOffsetFrame(frame_name, parent, X))
+
+
+def _add_chain(plant: MultibodyPlant, p: DeltaParameters, instance, i: int, bodies: dict, joints: dict) -> None:
+    """Chain i's five bodies and five revolute joints (module docstring), with their limits, into bodies and joints."""
+    x_axis = np.array([1.0, 0.0, 0.0])
+    U = _body(plant, instance, f"upper_arm{i}", p.m_1, [0, p.l_C3P1, 0])
+    K = _body(plant, instance, f"crank{i}", p.m_2, [0, p.l_C3P2, 0])
+    E = _body(plant, instance, f"elbow_piece{i}", p.m_4, [0, -p.l_C2P4, 0])
+    Cp = _body(plant, instance, f"coupler_link{i}", p.m_5, [0, p.l_C4P5, 0])
+    F = _body(plant, instance, f"forearm{i}", p.m_3, [0, -p.l_C2P3, 0])
+    mount = _frame(plant, f"mount{i}", plant.world_frame(),
+                   RigidTransform(RotationMatrix(kinematics.chain_rotation(p, i)), kinematics.chain_mount(p, i)))
+    chain = {
+        "alpha": RevoluteJoint(f"alpha{i}", mount, U.body_frame(), x_axis),
+        "beta": RevoluteJoint(f"beta{i}", mount, K.body_frame(), x_axis),
+        "elbow": RevoluteJoint(f"elbow{i}", _frame(plant, f"upper_arm{i}_at_C2", U.body_frame(),
+                                                   RigidTransform([0, p.l_C2C3, 0])),
+                               E.body_frame(), x_axis),
+        "coupler": RevoluteJoint(f"coupler{i}", _frame(plant, f"crank{i}_at_C4", K.body_frame(),
+                                                       RigidTransform([0, p.l_C3C4, 0])),
+                                 Cp.body_frame(), x_axis),
+        # About -z, so that the forearm frame is R_z(-gamma) of the elbow piece's.
+        "gamma": RevoluteJoint(f"gamma{i}", E.body_frame(), F.body_frame(), [0.0, 0.0, -1.0]),
+    }
+    for key, joint in chain.items():
+        joints[f"{key}{i}"] = plant.AddJoint(joint)
+    for key, limits in (("alpha", p.alpha_limits), ("beta", p.beta_limits), ("gamma", p.gamma_limits),
+                        ("elbow", p.beta_minus_alpha_limits)):
+        joints[f"{key}{i}"].set_position_limits([limits[0]], [limits[1]])
+    bodies.update({f"upper_arm{i}": U, f"crank{i}": K, f"elbow_piece{i}": E, f"coupler_link{i}": Cp, f"forearm{i}": F})
+
+
+def _add_platform(plant: MultibodyPlant, p: DeltaParameters, instance, bodies: dict, joints: dict) -> RigidBody:
+    """The platform on its three prismatic joints (two massless carriages), into bodies and joints."""
+    carriage_x = _body(plant, instance, "carriage_x", 0.0, [0, 0, 0])
+    carriage_y = _body(plant, instance, "carriage_y", 0.0, [0, 0, 0])
+    platform = _body(plant, instance, "platform", p.m_e + p.m_aux, [0, 0, 0])
+    bodies.update({"carriage_x": carriage_x, "carriage_y": carriage_y, "platform": platform})
+    for joint_name, parent, child, axis in (
+        ("platform_x", plant.world_frame(), carriage_x.body_frame(), [1.0, 0.0, 0.0]),
+        ("platform_y", carriage_x.body_frame(), carriage_y.body_frame(), [0.0, 1.0, 0.0]),
+        ("platform_z", carriage_y.body_frame(), platform.body_frame(), [0.0, 0.0, 1.0]),
+    ):
+        joints[joint_name] = plant.AddJoint(PrismaticJoint(joint_name, parent, child, axis))
+    return platform
+
+
+def _add_actuators(plant: MultibodyPlant, p: DeltaParameters, joints: dict) -> list[JointActuator]:
+    """The four motors (alpha1, beta1, alpha2, beta2), each with its reduction and reflected rotor."""
     actuators = []
     _, gear_ratios = p.motor_constants()
     for joint_name, gear_ratio in zip(ACTUATED_JOINTS, gear_ratios):
@@ -194,12 +219,7 @@ def add_delta(
         actuator.set_default_gear_ratio(gear_ratio)
         actuator.set_default_rotor_inertia(p.rotor_inertia)
         actuators.append(actuator)
-
-    if visual and plant.geometry_source_is_registered():
-        _add_visuals(plant, p, bodies)
-
-    return DeltaElements(model_instance=instance, bodies=bodies, joints=joints, actuators=actuators,
-                         platform=platform.body_frame(), loops=loops, params=params)
+    return actuators
 
 
 def loop_closing_angles(params: DeltaParameters, p) -> dict[str, float] | None:

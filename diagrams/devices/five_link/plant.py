@@ -74,20 +74,51 @@ def add_five_link(
     """
     p = params
     instance = plant.AddModelInstance(name)
-    inertia = {link: p.inertia(link) for link in "ABCDE"}
+    bodies = _add_bodies(plant, p, instance)
+    joints = _add_joints(plant, p, bodies, joint_limits)
+    actuators = _add_actuators(plant, p, joints, rotor_inertia)
+    handle = plant.AddFrame(FixedOffsetFrame("handle", bodies["A"].body_frame(), RigidTransform([0, p.L3, 0])))
+    # B sits at lateral +d, A at 0: the pin joining them spans the gap, so the point on B is at -d.
+    loop = LoopClosure(body_P=bodies["B"], p_P=np.array([-p.d, p.L1, 0.0]), body_Q=bodies["A"],
+                       p_Q=np.array([0.0, p.L2, 0.0]))
+    if loop_constraint:
+        plant.AddBallConstraint(loop.body_P, loop.p_P, loop.body_Q, loop.p_Q)
+
+    if visual and plant.geometry_source_is_registered():
+        _add_visuals(plant, p, bodies)
+
+    return FiveLinkElements(
+        model_instance=instance,
+        bodies=bodies,
+        joints=joints,
+        actuators=actuators,
+        handle=handle,
+        loop=loop,
+    )
+
+
+def _add_bodies(plant: MultibodyPlant, p: FiveLinkParameters, instance) -> dict[str, RigidBody]:
+    """The five links, by letter, each with its mass at its centre on the link's y axis."""
 
     def body(link, mass, com_y):
-        ixx, iyy, izz = inertia[link]
+        ixx, iyy, izz = p.inertia(link)
         M = SpatialInertia.MakeFromCentralInertia(
             mass, [0.0, com_y, 0.0], RotationalInertia(ixx, iyy, izz)
         )
         return plant.AddRigidBody(f"link_{link}", instance, M)
 
+    # Added in this order (E, D, C, A, B): the plant's body indices follow it.
     E = body("E", p.M_E, p.L_ec)
     D = body("D", p.M_D, p.L_dc)
     C = body("C", p.M_C, p.L_cc)
     A = body("A", p.M_A, p.L_ac)
     B = body("B", p.M_B, p.L_bc)
+    return {"A": A, "B": B, "C": C, "D": D, "E": E}
+
+
+def _add_joints(plant: MultibodyPlant, p: FiveLinkParameters, bodies, joint_limits: bool) -> dict[str, RevoluteJoint]:
+    """The spanning tree's five revolute joints (module docstring), with their limits if asked."""
+    A, B, C, D, E = (bodies[link] for link in "ABCDE")
 
     def frame(name_, parent, xyz):
         return plant.AddFrame(FixedOffsetFrame(name_, parent.body_frame(), RigidTransform(xyz)))
@@ -112,7 +143,11 @@ def add_five_link(
             ("elbow_A", p.theta2_minus_theta3_limits),
         ):
             joints[name_].set_position_limits([limits[0]], [limits[1]])
+    return joints
 
+
+def _add_actuators(plant: MultibodyPlant, p: FiveLinkParameters, joints, rotor_inertia: bool) -> list[JointActuator]:
+    """One motor per actuated joint, in theta order, with its gear ratio and (if asked) rotor inertia."""
     actuators = []
     for i, name_ in enumerate(ACTUATED_JOINTS):
         # Saturation belongs to the motor current stage: an effort limit here would clamp silently.
@@ -120,24 +155,7 @@ def add_five_link(
         actuator.set_default_gear_ratio(p.G[i])
         actuator.set_default_rotor_inertia(p.rotor_inertia[i] if rotor_inertia else 0.0)
         actuators.append(actuator)
-
-    handle = frame("handle", A, [0, p.L3, 0])
-    # B sits at lateral +d, A at 0: the pin joining them spans the gap, so the point on B is at -d.
-    loop = LoopClosure(body_P=B, p_P=np.array([-p.d, p.L1, 0.0]), body_Q=A, p_Q=np.array([0.0, p.L2, 0.0]))
-    if loop_constraint:
-        plant.AddBallConstraint(loop.body_P, loop.p_P, loop.body_Q, loop.p_Q)
-
-    if visual and plant.geometry_source_is_registered():
-        _add_visuals(plant, p, {"A": A, "B": B, "C": C, "D": D, "E": E})
-
-    return FiveLinkElements(
-        model_instance=instance,
-        bodies={"A": A, "B": B, "C": C, "D": D, "E": E},
-        joints=joints,
-        actuators=actuators,
-        handle=handle,
-        loop=loop,
-    )
+    return actuators
 
 
 # Tree joint coordinates as a linear function of theta: each link's pitch is absolute, and A and B hang
