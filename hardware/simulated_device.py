@@ -4,17 +4,18 @@
                   --> plant actuation;   plant joint velocity --> true friction --> -tau_f on the joints
     plant joint angle --> RotaryEncoders (motor-side counts, as counts * G per joint turn) --> encoder_angle
 
-Everything but the friction model is a Drake primitive, to keep the 1 kHz loop cheap. The plant (the
-mechanism and any test bed) is built by the caller, which knows the device; this module knows only
-the station contract.
+Everything but the friction model is a Drake primitive, to keep the 1 kHz loop cheap. This module
+builds the plant (a discrete SAP MultibodyPlant with its SceneGraph) and knows only the station
+contract and two protocols: a Mechanism, which adds the device's bodies, joints and loop constraints,
+and a PlantAttachment (a test bed), which adds what holds the handle and the instruments that read it.
 """
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Joint
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import Frame, Joint
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import LinearSystem, MatrixGain
 from pydrake.systems.sensors import RotaryEncoders
@@ -49,6 +50,37 @@ class SimulatedDevice:
 
 
 @dataclass
+class MountedMechanism:
+    """What a Mechanism reports once its elements are in the plant."""
+
+    handle: Frame  # where a test bed holds the device (the handle, or the platform)
+    actuated_joints: list[Joint]  # in motor order
+    torque_constant: np.ndarray  # N*m/A, per motor
+    gear_ratio: np.ndarray  # joint turns per motor turn, inverse; per motor
+
+
+class Mechanism(Protocol):
+    """A device's mechanism, as the simulated device builds it into its plant."""
+
+    def add_to(self, plant: MultibodyPlant) -> MountedMechanism:
+        """Before Finalize: adds the bodies, joints, actuators and loop constraints, and sets gravity."""
+        ...
+
+
+class PlantAttachment(Protocol):
+    """What else the plant holds besides the device (a test bed), anchored where the handle starts."""
+
+    def add_physics(self, plant: MultibodyPlant, handle: Frame, anchor_position: np.ndarray) -> None:
+        """Before Finalize: its bodies, joints and force elements."""
+        ...
+
+    def add_instruments(self, builder: DiagramBuilder, plant: MultibodyPlant, handle: Frame,
+                        anchor_position: np.ndarray) -> dict[str, OutputPort]:
+        """After Finalize: its instruments (and drives), as analysis outputs named without the prefix."""
+        ...
+
+
+@dataclass
 class MechanismPlant:
     """A finalized plant holding a mechanism (and test beds), as the simulated device needs it."""
 
@@ -58,7 +90,6 @@ class MechanismPlant:
     gear_ratio: np.ndarray  # joint turns per motor turn, inverse; per motor
     # Further signals to export for analysis (e.g. a force sensor), by name without the prefix.
     analysis_outputs: dict[str, OutputPort] = field(default_factory=dict)
-    device_elements: object = None  # the device's own handles (bodies, joints), opaque to the station
 
 
 def _selector(rows: list[int], size: int, scale=None) -> np.ndarray:
@@ -77,28 +108,47 @@ def _joint_ticks(counts_per_revolution: int, gear_ratio: np.ndarray) -> list[int
     return [int(round(t)) for t in ticks]
 
 
+def _add_plant(builder: DiagramBuilder, time_step: float, mechanism: Mechanism, attachment: PlantAttachment,
+               anchor_position) -> MechanismPlant:
+    """The finalized plant with the mechanism and the attachment, and the attachment's instruments."""
+    # Loop constraints need the discrete SAP solver (DESIGN.md fact 1).
+    config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap")
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    mounted = mechanism.add_to(plant)
+    attachment.add_physics(plant, mounted.handle, anchor_position)
+    plant.Finalize()
+    outputs = attachment.add_instruments(builder, plant, mounted.handle, anchor_position)
+    outputs["query_object"] = scene_graph.get_query_output_port()
+    return MechanismPlant(plant=plant, actuated_joints=list(mounted.actuated_joints),
+                          torque_constant=mounted.torque_constant, gear_ratio=mounted.gear_ratio,
+                          analysis_outputs=outputs)
+
+
 def make_simulated_device(
     config: SimulatedDevice,
-    add_mechanism: Callable[[DiagramBuilder], MechanismPlant],
+    mechanism: Mechanism,
+    attachment: PlantAttachment,
+    anchor_position,
     control_period: float,
     name: str = "simulated_device",
 ) -> tuple[Diagram, MechanismPlant]:
     """The simulated station: exports the contract ports plus `sim_`-prefixed analysis outputs.
 
-    add_mechanism(builder) must add a finalized plant (with its SceneGraph) to builder.
-    Analysis outputs: sim_plant_state ([q; v] of the plant), sim_joint_torque (N*m, motor torque at
-    the joints after the amplifier), and the mechanism's own analysis_outputs.
+    The plant steps at config.time_step and holds the mechanism and the attachment, which anchors at
+    anchor_position (m, where the handle starts). Analysis outputs: sim_plant_state ([q; v] of the
+    plant), sim_joint_torque (N*m, motor torque at the joints after the amplifier), sim_query_object
+    (the SceneGraph's, for a visualizer), and the attachment's instruments.
     """
     config.validate()
     builder = DiagramBuilder()
-    mechanism = add_mechanism(builder)
-    plant = mechanism.plant
-    n = len(mechanism.actuated_joints)
+    held = _add_plant(builder, config.time_step, mechanism, attachment, np.asarray(anchor_position, dtype=float))
+    plant = held.plant
+    n = len(held.actuated_joints)
     nq, nv = plant.num_positions(), plant.num_velocities()
-    q_rows = [j.position_start() for j in mechanism.actuated_joints]
-    v_rows = [j.velocity_start() for j in mechanism.actuated_joints]
-    K = np.asarray(mechanism.torque_constant, dtype=float)
-    G = np.asarray(mechanism.gear_ratio, dtype=float)
+    q_rows = [j.position_start() for j in held.actuated_joints]
+    v_rows = [j.velocity_start() for j in held.actuated_joints]
+    K = np.asarray(held.torque_constant, dtype=float)
+    G = np.asarray(held.gear_ratio, dtype=float)
 
     # The amplifier: exact discretization of a first-order current loop at the plant step. Its output
     # is the motor torque at the joint, K G I: the plant's actuation input is joint torque (the
@@ -139,11 +189,11 @@ def make_simulated_device(
     builder.ExportOutput(encoders.get_output_port(), ENCODER_ANGLE)
     builder.ExportOutput(state, SIMULATION_ONLY_PREFIX + "plant_state")
     builder.ExportOutput(amplifier.get_output_port(), SIMULATION_ONLY_PREFIX + "joint_torque")
-    for signal, port in mechanism.analysis_outputs.items():
+    for signal, port in held.analysis_outputs.items():
         builder.ExportOutput(port, SIMULATION_ONLY_PREFIX + signal)
     diagram = builder.Build()
     diagram.set_name(name)
-    return diagram, mechanism
+    return diagram, held
 
 
 def settle_amplifiers(station: Diagram, root_context) -> None:

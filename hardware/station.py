@@ -4,14 +4,19 @@ The controller connects to `motor_current` and `encoder_angle` by name; the scen
 (`!SimulatedDevice {}` or `!DriverStub {}`) decides what is behind them.
 """
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Union
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from hapticsim.hardware.driver_stub import DriverStation, DriverStub, StubDriver
-from hapticsim.hardware.simulated_device import MechanismPlant, SimulatedDevice, make_simulated_device
+from hapticsim.hardware.simulated_device import (
+    Mechanism,
+    MechanismPlant,
+    PlantAttachment,
+    SimulatedDevice,
+    make_simulated_device,
+)
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, check_station
 
 Backend = Union[SimulatedDevice, DriverStub]
@@ -31,13 +36,19 @@ def make_station(
     *,
     num_motors: int,
     control_period: float,
-    add_mechanism: Callable[[DiagramBuilder], MechanismPlant],
+    mechanism: Mechanism,
+    attachment: PlantAttachment,
+    anchor_position,
     initial_angles,
 ) -> Station:
-    """Builds the back-end the scenario chose; both export exactly the contract ports (+ sim_ ones)."""
+    """Builds the back-end the scenario chose; both export exactly the contract ports (+ sim_ ones).
+
+    The simulated back-end builds its plant from the mechanism and the attachment (a test bed anchored
+    at anchor_position, m); the driver stub starts its encoders at initial_angles (rad) and needs neither.
+    """
     if isinstance(backend, SimulatedDevice):
-        diagram, mechanism = make_simulated_device(backend, add_mechanism, control_period)
-        station = Station(diagram, mechanism, None)
+        diagram, plant = make_simulated_device(backend, mechanism, attachment, anchor_position, control_period)
+        station = Station(diagram, plant, None)
     elif isinstance(backend, DriverStub):
         driver = StubDriver(initial_angles, backend.encoder_script, backend.loopback_gain)
         builder = DiagramBuilder()

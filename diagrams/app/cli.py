@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-DEVICES = ("five-link", "delta")
+from hapticsim.diagrams.devices import DEVICES, get_device
 
 
 class _Parser(argparse.ArgumentParser):
@@ -34,14 +34,7 @@ def _floats(text: str, count: int, name: str) -> np.ndarray:
 
 
 def _device_parameters(device: str, path):
-    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-
-    if device == "five-link":
-        return load_five_link_parameters(path)
-    if device == "delta":
-        return load_delta_parameters(path)
-    raise ValueError(f"unknown device {device!r}; choose from {', '.join(DEVICES)}")
+    return get_device(device).load_parameters(path)
 
 
 def _emit(result: dict, json_path) -> int:
@@ -55,44 +48,26 @@ def _emit(result: dict, json_path) -> int:
 
 
 def cmd_inspect(args) -> int:
-    params = _device_parameters(args.device, args.params)
-    if args.device == "delta":
-        from hapticsim.diagrams.devices.delta.inspection import format_delta_inspection, inspect_delta
-
-        if args.q is not None:
-            raise ValueError("the delta device is inspected at a platform position: use --p X,Y,Z")
-        p = _floats(args.p, 3, "--p") if args.p is not None else None
-        report = inspect_delta(params, p, allow_unreachable=args.json, passive=args.passive == "on")
-        print(json.dumps(report, indent=2) if args.json else format_delta_inspection(report))
-        return 0
-    from hapticsim.diagrams.devices.five_link.inspection import format_inspection, inspect_five_link
-
-    if args.p is not None:
-        raise ValueError("the five-link device is inspected at joint angles: use --q T1,T2,T3")
-    q = _floats(args.q, 3, "--q") if args.q is not None else None
-    report = inspect_five_link(params, q)
-    print(json.dumps(report, indent=2) if args.json else format_inspection(report))
+    device = get_device(args.device)
+    params = device.load_parameters(args.params)
+    given = {"q": args.q, "p": args.p}
+    option = device.inspection_option
+    if any(value is not None for name, value in given.items() if name != option):
+        raise ValueError(f"the {device.name} device is inspected at {device.inspection_usage}")
+    at = _floats(given[option], 3, f"--{option}") if given[option] is not None else None
+    report = device.inspect(params, at, passive=args.passive == "on", allow_unreachable=args.json)
+    print(json.dumps(report, indent=2) if args.json else device.format_inspection(report))
     return 0
 
 
 def cmd_params(args) -> int:
-    from hapticsim.diagrams.devices.delta import parameters as delta
-    from hapticsim.diagrams.devices.five_link import parameters as five_link
-
-    sys.stdout.write((delta if args.device == "delta" else five_link).default_parameters_text())
+    sys.stdout.write(get_device(args.device).default_parameters_text())
     return 0
 
 
 def cmd_view(args) -> int:
-    params = _device_parameters(args.device, args.params)
-    if args.device == "delta":
-        from hapticsim.diagrams.devices.delta.viewer import view_delta
-
-        view_delta(params, duration=args.duration)
-    else:
-        from hapticsim.diagrams.devices.five_link.viewer import view_five_link
-
-        view_five_link(params, duration=args.duration)
+    device = get_device(args.device)
+    device.view(device.load_parameters(args.params), duration=args.duration)
     return 0
 
 
@@ -127,9 +102,12 @@ def cmd_optimize_passive(args) -> int:
     from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
 
     progress = Progress()
-    params = _device_parameters(args.device, args.params)
+    device = get_device(args.device)
+    params = device.load_parameters(args.params)
     out = Path(args.out or f"out/optimize-passive-{args.device}")
-    if args.device == "delta":
+    # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
+    # counterbalance masses.
+    if device.has_passive_compensation:
         from hapticsim.diagrams.devices.delta.grid import workspace_grid
         from hapticsim.diagrams.devices.delta.passive import PassiveDesign
 
@@ -154,26 +132,22 @@ def cmd_optimize_passive(args) -> int:
 
 def cmd_calibrate(args) -> int:
     from hapticsim.diagrams.app.report import Progress
-    from hapticsim.diagrams.studies.calibration.model_method import (
-        calibrate_delta_by_model,
-        calibrate_five_link_by_model,
-    )
 
     if not args.spacing > 0:
         raise ValueError(f"--spacing must be positive (got {args.spacing} m)")
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1 (got {args.workers})")
-    if args.passive == "on" and args.device != "delta":
-        raise ValueError("--passive on is the delta device's counterweight mechanism")
-    params = _device_parameters(args.device, args.params)
+    device = get_device(args.device)
+    if args.passive == "on" and not device.has_passive_compensation:
+        raise ValueError(f"--passive on is a counterweight mechanism, and the {device.name} device has none")
+    params = device.load_parameters(args.params)
     out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
     progress = Progress()
     if args.method == "model":
         if args.resume or args.workers != 1 or args.passive == "on":
             raise ValueError("--resume, --workers and --passive are options of --method procedure")
         progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
-        calibrate = calibrate_delta_by_model if args.device == "delta" else calibrate_five_link_by_model
-        grid = calibrate(params, args.spacing)
+        grid = device.model_calibration(params, args.spacing)
         grid.save(out)
     else:
         grid = _calibrate_by_procedure(args, params, out, progress)

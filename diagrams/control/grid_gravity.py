@@ -14,9 +14,13 @@ from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 
 def grid_gravity_compensator(config: ControllerConfig, device: str, params, *, passive: bool, num_motors: int,
-                             position_of: Callable, force_to_torque: Callable,
-                             model_gravity: Callable) -> GridCompensator | None:
+                             position_of: Callable, force_to_torque: Callable, model_gravity: Callable,
+                             has_passive_compensation: bool = False) -> GridCompensator | None:
     """The GridCompensator config.gravity_grid asks for (None if it names no grid).
+
+    device names the device the grid must be of; has_passive_compensation says that it can be fitted
+    with a counterweight mechanism (passive says whether it is), so that a grid of the other choice is
+    refused with a message saying so.
 
     The grid's handle forces are interpolated at position_of(theta) and mapped to the motors by
     force_to_torque(theta); where the grid has no value, config.grid_outside decides: "clamp" to the
@@ -26,7 +30,7 @@ def grid_gravity_compensator(config: ControllerConfig, device: str, params, *, p
         return None
     path = config.gravity_grid
     grid = load_grid(path, device=device)
-    if device == "delta" and grid.fingerprint == parameter_fingerprint(params, passive=not passive):
+    if has_passive_compensation and grid.fingerprint == parameter_fingerprint(params, passive=not passive):
         raise ValueError(f"{path} was calibrated {'without' if passive else 'with'} the counterweight "
                              f"mechanism, and this device is {'with' if passive else 'without'} it "
                              "(passive_compensation)")

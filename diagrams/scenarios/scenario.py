@@ -19,7 +19,7 @@ from pydrake.common.yaml import yaml_load_typed
 from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.control.config import ControllerConfig
-from hapticsim.diagrams.devices.registry import DEVICES
+from hapticsim.diagrams.devices import device_names
 from hapticsim.diagrams.test_beds.beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, OperatorHand, TestBed
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
@@ -50,8 +50,8 @@ class Scenario:
 
     def validate(self, name="scenario") -> "Scenario":
         try:
-            if self.device not in DEVICES:
-                raise ValueError(f"device must be one of {', '.join(DEVICES)} (got {self.device!r})")
+            if self.device not in device_names():
+                raise ValueError(f"device must be one of {', '.join(device_names())} (got {self.device!r})")
             if self.initial_q and len(self.initial_q) != 3:
                 raise ValueError(f"initial_q needs 3 angles (got {len(self.initial_q)})")
             if self.initial_position and len(self.initial_position) != 3:

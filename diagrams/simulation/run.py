@@ -17,8 +17,9 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from hapticsim.diagrams.common import metrics
 from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, FAULT
-from hapticsim.diagrams.devices.registry import DeviceBinding, device_binding
+from hapticsim.diagrams.devices import Device, DeviceMechanism, get_device
 from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.diagrams.simulation.test_bed_attachment import plant_attachment
 from hapticsim.diagrams.test_beds import stage_metrics
 from hapticsim.diagrams.test_beds.beds import SENSOR_TEST_BEDS, ForceClamp, LinearStage, OperatorHand
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
@@ -37,10 +38,11 @@ class BuiltScenario:
     diagram: object
     station: Station
     controller: object
-    device: DeviceBinding
+    device: Device
     model: object  # the device's controller-side model
-    initial_configuration: np.ndarray  # five-link: joint angles (rad); delta: platform position (m)
+    initial_configuration: np.ndarray  # in the device's own terms (see Device): five-link theta, delta P_e
     loggers: dict = field(default_factory=dict)
+    mechanism: DeviceMechanism | None = None  # the device in the simulated station's plant
 
 
 @dataclass
@@ -94,29 +96,31 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
     its start), and with an operator's hand hand_position (m, the hand's point).
     """
-    device = device_binding(scenario.device)
+    device = get_device(scenario.device)
     try:
         params = device.load_parameters(scenario.parameters or None)
-        model = device.make_model(params, scenario)
-        initial = device.initial_configuration(params, model, scenario)
+        model = device.make_model(params, passive=scenario.passive_compensation)
+        initial = device.initial_configuration(params, initial_q=scenario.initial_q,
+                                               initial_position=scenario.initial_position)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
     period = scenario.controller.period
-    handle_start = device.handle_start(model, initial)
+    handle_start = device.handle_position_at(model, initial)
 
     builder = DiagramBuilder()
     try:
-        add_mechanism = device.mechanism(params, scenario, getattr(scenario.backend, "time_step", period),
-                                         handle_start)
-        controller = device.controller(params, scenario.controller, model)
+        mechanism = device.mechanism(params, passive=scenario.passive_compensation)
+        controller = device.make_controller(params, scenario.controller, model)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
     station = make_station(
         scenario.backend,
         num_motors=device.num_motors,
         control_period=period,
-        add_mechanism=add_mechanism,
-        initial_angles=device.initial_motor_angles(params, initial),
+        mechanism=mechanism,
+        attachment=plant_attachment(scenario.test_bed),
+        anchor_position=handle_start,
+        initial_angles=device.motor_angles_at(params, initial),
     )
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
@@ -151,7 +155,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
                 builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
             )
     diagram = builder.Build()
-    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, loggers)
+    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, loggers, mechanism)
 
 
 def initial_context(built: BuiltScenario):
@@ -164,9 +168,7 @@ def initial_context(built: BuiltScenario):
     if mechanism is not None:
         plant = mechanism.plant
         plant_context = plant.GetMyMutableContextFromRoot(context)
-        elements = mechanism.device_elements
-        plant.SetPositions(plant_context, built.device.consistent_positions(plant, elements,
-                                                                             built.initial_configuration))
+        plant.SetPositions(plant_context, built.mechanism.positions_at(plant, built.initial_configuration))
         plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
         settle_amplifiers(built.station.diagram, context)
     # Run the initialization events now (a driver's first encoder read, filters' first samples), so
@@ -211,11 +213,11 @@ def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
         signals[signal] = data.data().T.copy()
     mechanism, device = built.station.mechanism, built.device
     if mechanism is not None:
-        plant, elements = mechanism.plant, mechanism.device_elements
+        plant = mechanism.plant
         q = signals.pop("plant_state")[:, : plant.num_positions()]
-        signals["joint_angle"] = np.array([device.true_motor_angles(plant, elements, row) for row in q])
+        signals["joint_angle"] = np.array([device.true_motor_angles(built.mechanism, plant, row) for row in q])
         signals["handle_position"] = np.array([
-            device.true_handle_position(elements, built.model, row, motors)
+            device.true_handle_position(built.model, built.mechanism, row, motors)
             for row, motors in zip(q, signals["joint_angle"])])
     else:
         # A stub has no true state: the handle as measured.

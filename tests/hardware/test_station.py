@@ -4,11 +4,12 @@ driver stub."""
 import numpy as np
 import pytest
 
+from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.devices.five_link.station_plant import five_link_mechanism
 from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario, with_backend
 from hapticsim.diagrams.simulation.run import build_scenario, simulate
+from hapticsim.diagrams.simulation.test_bed_attachment import plant_attachment
 from hapticsim.diagrams.test_beds.beds import Free
 from hapticsim.hardware.driver_stub import DriverStub, StubDriver
 from hapticsim.hardware.simulated_device import SimulatedDevice
@@ -17,11 +18,14 @@ from hapticsim.hardware.station_contract import SIMULATION_ONLY_PREFIX, contract
 
 
 def stations():
-    params = load_five_link_parameters()
-    q0 = params.home_configuration()
-    common = dict(num_motors=3, control_period=1e-3, initial_angles=q0,
-                  add_mechanism=five_link_mechanism(params, Free(), 1e-3, FiveLinkModel(params).handle_position(q0)))
-    return make_station(SimulatedDevice(), **common), make_station(DriverStub(), **common)
+    device = get_device("five-link")
+    params = device.load_parameters()
+    q0 = device.home_configuration(params)
+    common = dict(num_motors=3, control_period=1e-3, initial_angles=device.motor_angles_at(params, q0),
+                  attachment=plant_attachment(Free()),
+                  anchor_position=device.handle_position_at(device.make_model(params), q0))
+    return (make_station(SimulatedDevice(), mechanism=device.mechanism(params), **common),
+            make_station(DriverStub(), mechanism=device.mechanism(params), **common))
 
 
 def test_both_backends_export_identical_contract_ports():

@@ -17,7 +17,7 @@ def make_delta_controller(params: DeltaParameters, config: ControllerConfig, mod
     model = model or DeltaModel(params)
     grid = grid_gravity_compensator(config, "delta", params, passive=model.passive_force_N > 0, num_motors=4,
                                     position_of=model.platform_position, force_to_torque=model.force_to_torque,
-                                    model_gravity=model.gravity_torque)
+                                    model_gravity=model.gravity_torque, has_passive_compensation=True)
     return make_force_controller(
         "delta_controller", config, num_motors=4, force_to_torque=model.force_to_torque,
         gravity_torque=model.gravity_torque, mass_matrix=None, coriolis=None,

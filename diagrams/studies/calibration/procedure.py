@@ -32,15 +32,26 @@ import signal
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
 
 from hapticsim.diagrams.common.errors import InputFileError
-from hapticsim.diagrams.common.grid_file import CalibrationGrid, load_grid, parameter_fingerprint
+from hapticsim.diagrams.common.grid_file import CalibrationGrid, load_grid
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.simulation.test_bed_attachment import plant_attachment
+from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
+from hapticsim.hardware.station import make_station
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+from hapticsim.systems.control.handle_position_controller import HandlePositionController
+from hapticsim.systems.control.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
 
 NEIGHBOURS = np.array([[0, 0, 1], [0, 0, -1], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]])
-HOLD_SCENARIOS = {"delta": "delta-hold", "five-link": "five-link-hold"}
 CHUNK_VERTICES = 4  # vertices per task: enough to amortize a task's overhead, small for a fine progress bar
 
 
@@ -60,7 +71,7 @@ class ProcedureSettings:
     velocity_cutoff_hz: float = 30.0  # Hz, low-pass on the velocity estimate
     max_integral_force_N: float = 40.0  # N, anti-windup bound of the integral term per axis
     reach_tolerance_m: float = 1e-3  # m, a vertex is valid if the encoders read the handle this close to it
-    scenario: str = ""  # the built-in scenario whose simulated device is calibrated; "" for DEVICE-hold
+    scenario: str = ""  # the built-in scenario whose simulated device is calibrated; "" for the device's hold
 
     def validate(self) -> "ProcedureSettings":
         for name in ("move_s", "hold_s", "average_s", "kp", "velocity_cutoff_hz", "max_integral_force_N",
@@ -81,45 +92,34 @@ class VertexCalibrator:
     """One simulated device with its position controller, built once and rerun for every vertex."""
 
     def __init__(self, device: str, params, settings: ProcedureSettings, passive: bool = False):
-        from pydrake.systems.analysis import Simulator
-        from pydrake.systems.framework import DiagramBuilder
-        from pydrake.systems.primitives import LogVectorOutput
-
-        from hapticsim.diagrams.devices.registry import device_binding
-        from hapticsim.diagrams.scenarios.scenario import load_scenario
-        from hapticsim.hardware.simulated_device import SimulatedDevice
-        from hapticsim.hardware.station import make_station
-        from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
-        from hapticsim.systems.control.handle_position_controller import HandlePositionController
-        from hapticsim.systems.control.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
-
         settings.validate()
-        name, scenario = load_scenario(settings.scenario or HOLD_SCENARIOS[device])
+        self.device = the_device = get_device(device)
+        name, scenario = load_scenario(settings.scenario or the_device.hold_scenario)
         if scenario.device != device:
             raise ValueError(f"procedure scenario {name} is of the {scenario.device} device, not {device}")
         if not isinstance(scenario.backend, SimulatedDevice):
             raise ValueError(f"procedure scenario {name} must use the SimulatedDevice backend")
-        scenario.passive_compensation = passive
-        self.binding = binding = device_binding(device)
         self.params, self.settings = params, settings
-        self.model = model = binding.make_model(params, scenario)
+        self.model = model = the_device.make_model(params, passive=passive)
         config = scenario.controller
         period = config.period
-        n = binding.num_motors
+        n = the_device.num_motors
         builder = DiagramBuilder()
-        home = binding.initial_configuration(params, model, scenario)
-        station = make_station(scenario.backend, num_motors=n, control_period=period,
-                               add_mechanism=binding.mechanism(params, scenario, period, np.zeros(3)),
-                               initial_angles=binding.initial_motor_angles(params, home))
+        home = the_device.initial_configuration(params, initial_q=scenario.initial_q,
+                                                initial_position=scenario.initial_position)
+        self.mechanism = the_device.mechanism(params, passive=passive)
+        # The test bed anchors at the origin: each run starts elsewhere, and a hold scenario's is free.
+        station = make_station(scenario.backend, num_motors=n, control_period=period, mechanism=self.mechanism,
+                               attachment=plant_attachment(scenario.test_bed), anchor_position=np.zeros(3),
+                               initial_angles=the_device.motor_angles_at(params, home))
         builder.AddSystem(station.diagram)
         self.controller = controller = builder.AddNamedSystem("position_controller", HandlePositionController(
-            lambda theta: binding.measured_handle_position(model, theta),
-            lambda theta: binding.force_map(model, theta), n, period,
+            partial(the_device.measured_handle_position, model), partial(the_device.force_map, model), n, period,
             kp=settings.kp, ki=settings.ki, kd=settings.kd, velocity_cutoff_hz=settings.velocity_cutoff_hz,
             move_time=settings.move_s, max_integral_force=settings.max_integral_force_N))
         self.max_current = config.max_current
         self.K, self.G = (np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-                          for value in binding.motor_constants(params))
+                          for value in the_device.motor_constants(params))
         stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
             torque_constant=self.K, gear_ratio=self.G, max_current=config.max_current,
             dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=period))
@@ -139,20 +139,17 @@ class VertexCalibrator:
 
     def calibrate(self, start, target) -> dict:
         """Move from start to target (m), hold, and return the averages: torques_Nm, force_N, error_m, saturated."""
-        from hapticsim.hardware.simulated_device import settle_amplifiers
-
-        diagram, context, binding = self.diagram, self.context, self.binding
+        diagram, context, device = self.diagram, self.context, self.device
         diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         if hasattr(self.model, "reset"):
             self.model.reset()
-        configuration = binding.configuration_at(self.params, start)
+        configuration = device.configuration_at(self.params, start)
         if configuration is None:
             raise ValueError(f"the calibration's start {np.asarray(start).tolist()} m is out of reach")
-        mechanism = self.station.mechanism
-        plant = mechanism.plant
+        plant = self.station.mechanism.plant
         plant_context = plant.GetMyMutableContextFromRoot(context)
-        plant.SetPositions(plant_context, binding.consistent_positions(plant, mechanism.device_elements, configuration))
+        plant.SetPositions(plant_context, self.mechanism.positions_at(plant, configuration))
         plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
         self.controller.reset(self.controller.GetMyMutableContextFromRoot(context), start, target)
         settle_amplifiers(self.station.diagram, context)
@@ -167,7 +164,7 @@ class VertexCalibrator:
         current = logs["current"].data().T[window]
         force = logs["force"].data().T[window]
         final_angles = self._encoder.Eval(self.station.diagram.GetMyContextFromRoot(context))
-        error = np.linalg.norm(binding.measured_handle_position(self.model, final_angles) - np.asarray(target))
+        error = np.linalg.norm(device.measured_handle_position(self.model, final_angles) - np.asarray(target))
         return {
             "torques_Nm": current.mean(axis=0) * self.K * self.G,
             "force_N": force.mean(axis=0),
@@ -194,7 +191,8 @@ _CALIBRATORS: dict = {}  # per process: (device, fingerprint, passive, settings)
 
 def calibrate_chunk(job: ChunkJob) -> list[tuple[int, dict]]:
     """Runs in a worker (or in this process): [(flat index, calibrate() result)] for the job's vertices."""
-    key = (job.device, parameter_fingerprint(job.params), job.passive, tuple(dataclasses.astuple(job.settings)))
+    key = (job.device, get_device(job.device).parameter_fingerprint(job.params), job.passive,
+           tuple(dataclasses.astuple(job.settings)))
     calibrator = _CALIBRATORS.get(key)
     if calibrator is None:
         _CALIBRATORS.clear()  # one device at a time per process
@@ -248,12 +246,7 @@ def _run_chunks(jobs, executor: Executor | None, workers: int, record) -> None:
 
 def model_layout(device: str, params, spacing: float) -> CalibrationGrid:
     """The grid's box and its candidate vertices: the model method's grid (kinematic reach only is used)."""
-    from hapticsim.diagrams.studies.calibration.model_method import (
-        calibrate_delta_by_model,
-        calibrate_five_link_by_model,
-    )
-
-    return (calibrate_delta_by_model if device == "delta" else calibrate_five_link_by_model)(params, spacing)
+    return get_device(device).model_calibration(params, spacing)
 
 
 def approach_start(candidates: np.ndarray, index) -> np.ndarray:
@@ -303,7 +296,7 @@ def holds_calibration(out, device: str, params, spacing: float, *, settings: Pro
         grid = load_grid(out)
     except InputFileError:  # unreadable: not this calibration
         return False
-    if grid.device != device or grid.fingerprint != parameter_fingerprint(params, passive=passive):
+    if grid.device != device or grid.fingerprint != get_device(device).parameter_fingerprint(params, passive=passive):
         return False
     record = _settings_record((settings or ProcedureSettings()).validate(), spacing, passive, region)
     return _resume_mismatch(grid, out, record, model_layout(device, params, spacing), spacing) is None
@@ -328,7 +321,7 @@ def calibrate_by_procedure(device: str, params, spacing: float, out, *, settings
     settings = (settings or ProcedureSettings()).validate()
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
-    fingerprint = parameter_fingerprint(params, passive=passive)
+    fingerprint = get_device(device).parameter_fingerprint(params, passive=passive)
     record = _settings_record(settings, spacing, passive, region)
     layout = model_layout(device, params, spacing)
     candidates = layout.valid & _in_region(layout, region)

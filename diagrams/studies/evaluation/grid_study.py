@@ -6,89 +6,29 @@ centre, the centres of its six faces and `random_per_cube` random points; the la
 Euclidean) over all of them is the spacing's figure. The chosen spacing is the largest one whose
 deviation stays under the threshold (the paper: 20 mm, 0.097 N < 0.1 N, 3023 vertices).
 
-The study runs on either device; a device enters only through a StudyDevice: its model calibration
-calibrate(params, spacing) -> CalibrationGrid and its true required force at arbitrary points
-true_force_batch(params, points) -> (forces (N, 3) N, ok (N,) bool).
+The study runs on any device; a device enters only through its Device: its model calibration
+(Device.model_calibration) and its true required force at arbitrary points (Device.holding_forces),
+and its default spacings (Device.grid_study_spacings_m).
 """
-
-from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
-from hapticsim.diagrams.studies.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
+from hapticsim.diagrams.devices import Device, get_device
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
-DEFAULT_SPACINGS_M = (0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04)
-# The five-link workspace (about 58 x 35 x 85 cm) is about ten times the delta's: at 5 mm its box has
-# 1.5 million vertices (420 000 valid) and that one spacing takes about a minute (the calibration's
-# per-vertex solves and 3.5 million interpolations), so the five-link study starts at 10 mm. Its forces
-# interpolate better than the delta's (under 0.1 N up to 45 mm), so it runs on to 60 mm to show where
-# the threshold is crossed.
-FIVE_LINK_DEFAULT_SPACINGS_M = (0.01, 0.015, 0.02, 0.025, 0.03, 0.035, 0.04, 0.045, 0.05, 0.055, 0.06)
 # Offsets inside a cube (fractions of the spacing): the centre and the six face centres.
 _OFFSETS = np.array([[0.5, 0.5, 0.5], [0.0, 0.5, 0.5], [1.0, 0.5, 0.5], [0.5, 0.0, 0.5], [0.5, 1.0, 0.5],
                      [0.5, 0.5, 0.0], [0.5, 0.5, 1.0]])
 
 
-def delta_true_force_batch(params, points) -> tuple[np.ndarray, np.ndarray]:
-    """F_e (eq. (10)) at many platform positions: (forces (N, 3) N, ok (N,)); rows not ok are NaN."""
-    from hapticsim.diagrams.devices.delta.statics import gravity_balance_batch
-
-    forces, _, ok = gravity_balance_batch(params, points)
-    return forces, ok
+def _device(device: str | Device) -> Device:
+    return get_device(device) if isinstance(device, str) else device
 
 
-def five_link_true_force_batch(params, points) -> tuple[np.ndarray, np.ndarray]:
-    """The handle force J^-T N(theta) that holds the five-link device, at many handle positions.
-
-    (forces (N, 3) N, ok (N,)): ok where the inverse kinematics lands inside the joint limits and J is
-    invertible; rows not ok are NaN. The same numbers as calibrate_five_link_by_model at its vertices.
-    """
-    from hapticsim.diagrams.devices.five_link import analytic
-    from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics_batch
-
-    theta, ok = five_link_inverse_kinematics_batch(params, points)
-    forces = np.full((len(ok), 3), np.nan)
-    if np.any(ok):
-        t = theta[ok].T  # (3, n): the analytic model broadcasts over the trailing axis
-        J = np.moveaxis(analytic.jacobian(params, t), -1, 0)  # (n, 3, 3)
-        N = analytic.gravity_torque(params, t).T  # (n, 3)
-        invertible = np.abs(np.linalg.det(J)) > 1e-12 * np.abs(J).max(axis=(1, 2)) ** 3
-        rows = np.flatnonzero(ok)
-        ok[rows[~invertible]] = False
-        J_T = np.swapaxes(J[invertible], 1, 2)
-        forces[rows[invertible]] = np.linalg.solve(J_T, N[invertible][..., None])[..., 0]
-    return forces, ok
-
-
-@dataclass(frozen=True)
-class StudyDevice:
-    """What the study needs of a device: its model calibration and its true required force."""
-
-    calibrate: Callable  # (params, spacing) -> CalibrationGrid
-    true_force_batch: Callable  # (params, points (N, 3)) -> (forces (N, 3), ok (N,))
-    default_spacings_m: tuple
-
-
-STUDY_DEVICES = {
-    "delta": StudyDevice(calibrate_delta_by_model, delta_true_force_batch, DEFAULT_SPACINGS_M),
-    "five-link": StudyDevice(calibrate_five_link_by_model, five_link_true_force_batch, FIVE_LINK_DEFAULT_SPACINGS_M),
-}
-
-
-def _study_device(device) -> StudyDevice:
-    if isinstance(device, StudyDevice):
-        return device
-    if device not in STUDY_DEVICES:
-        raise ValueError(f"unknown device {device!r}; choose from {', '.join(STUDY_DEVICES)}")
-    return STUDY_DEVICES[device]
-
-
-def default_spacings(device) -> tuple:
+def default_spacings(device: str | Device) -> tuple:
     """The spacings (m) of `hapticsim grid-study DEVICE` without --spacings."""
-    return _study_device(device).default_spacings_m
+    return _device(device).grid_study_spacings_m
 
 
 def full_cubes(valid: np.ndarray) -> np.ndarray:
@@ -99,35 +39,36 @@ def full_cubes(valid: np.ndarray) -> np.ndarray:
     return np.argwhere(full)
 
 
-def max_interpolation_deviation(params, spacing: float, *, device="delta", random_per_cube: int = 2,
+def max_interpolation_deviation(params, spacing: float, *, device: str | Device = "delta", random_per_cube: int = 2,
                                 seed: int = 0) -> dict:
     """The largest |interpolated - true| force (N) over the sample points of one spacing's grid.
 
-    device: "delta", "five-link" or a StudyDevice.
+    device: a registered device's name or a Device.
     """
-    study_device = _study_device(device)
-    grid = study_device.calibrate(params, spacing)
+    study_device = _device(device)
+    grid = study_device.model_calibration(params, spacing)
     cubes = full_cubes(grid.valid)
     rng = np.random.default_rng(seed)
     offsets = np.vstack([np.tile(_OFFSETS, (len(cubes), 1)),
                          rng.uniform(0, 1, (len(cubes) * random_per_cube, 3))])
     corners = np.vstack([np.repeat(cubes, len(_OFFSETS), axis=0), np.repeat(cubes, random_per_cube, axis=0)])
     points = grid.origin_m + spacing * (corners + offsets)
-    true_force, ok = study_device.true_force_batch(params, points)
+    true_force, ok = study_device.holding_forces(params, points)
     interpolator = GridInterpolator(grid.origin_m, spacing, grid.forces_N, grid.valid)
     deviations = np.array([np.linalg.norm(interpolator(p) - f) for p, f in zip(points[ok], true_force[ok])])
     return {"spacing_m": spacing, "max_deviation_N": float(deviations.max()) if deviations.size else None,
             "vertices": grid.valid_count, "samples": int(ok.sum()), "cubes": int(len(cubes))}
 
 
-def grid_study(params, spacings=None, threshold_N: float = 0.1, progress=None, *, device="delta") -> dict:
+def grid_study(params, spacings=None, threshold_N: float = 0.1, progress=None, *,
+               device: str | Device = "delta") -> dict:
     """The JSON of `hapticsim grid-study DEVICE`: lists per spacing and the chosen spacing.
 
-    device: "delta", "five-link" or a StudyDevice; spacings None takes the device's defaults.
+    device: a registered device's name or a Device; spacings None takes the device's defaults.
     """
-    study_device = _study_device(device)
+    study_device = _device(device)
     if spacings is None:
-        spacings = study_device.default_spacings_m
+        spacings = study_device.grid_study_spacings_m
     rows = []
     for spacing in spacings:
         rows.append(max_interpolation_deviation(params, spacing, device=study_device))
@@ -142,7 +83,7 @@ def grid_study(params, spacings=None, threshold_N: float = 0.1, progress=None, *
         if row["max_deviation_N"] is None or not row["max_deviation_N"] < threshold_N:
             break
         chosen = row
-    result = {"device": device} if isinstance(device, str) else {}
+    result = {"device": study_device.name}
     result.update({
         "spacing_m": [r["spacing_m"] for r in rows],
         "max_deviation_N": [r["max_deviation_N"] for r in rows],

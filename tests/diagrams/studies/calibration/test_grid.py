@@ -9,10 +9,11 @@ import pytest
 
 from hapticsim.diagrams.common.grid_file import load_grid, parameter_fingerprint
 from hapticsim.diagrams.devices.delta import statics
+from hapticsim.diagrams.devices.delta.calibration import calibrate_delta_by_model
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.five_link import analytic
+from hapticsim.diagrams.devices.five_link.calibration import calibrate_five_link_by_model
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.studies.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 

@@ -7,15 +7,10 @@ import numpy as np
 import pytest
 
 from hapticsim.diagrams.devices.five_link import analytic
+from hapticsim.diagrams.devices.five_link.calibration import calibrate_five_link_by_model, five_link_true_force_batch
+from hapticsim.diagrams.devices.five_link.device import FIVE_LINK_DEFAULT_SPACINGS_M
 from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics
-from hapticsim.diagrams.studies.calibration.model_method import calibrate_five_link_by_model
-from hapticsim.diagrams.studies.evaluation.grid_study import (
-    FIVE_LINK_DEFAULT_SPACINGS_M,
-    default_spacings,
-    five_link_true_force_batch,
-    full_cubes,
-    grid_study,
-)
+from hapticsim.diagrams.studies.evaluation.grid_study import default_spacings, full_cubes, grid_study
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 
