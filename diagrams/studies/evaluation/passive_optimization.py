@@ -276,7 +276,7 @@ def plot_pareto(result: dict, path) -> None:
 
     plt = pyplot()
     pareto, chosen = result["pareto"], result["chosen"]
-    if result.get("device") == "five-link":
+    if "counterbalance_kg" in chosen:  # the counterbalance optimization's result, whatever the device
         key, label = "counterbalance_kg", "total counterbalance mass M_BC + M_BD (kg)"
     elif tuple(result.get("vary", VARY_F_N)) == VARY_LEVER:
         key, label = "counterweight_kg", "counterweight mass m_cw (kg)"
