@@ -11,7 +11,7 @@ file, every scenario and every calibration worker. Three kinds of coordinates ap
 
 Code above the devices (scenarios, simulation, studies, app) reaches a device only through these
 methods and never asks which device it has. A new device is a subclass in a package of its own and
-one line in the registry (diagrams/devices/__init__.py).
+one register_device line in diagrams/devices/registry.py.
 """
 
 from abc import ABC, abstractmethod

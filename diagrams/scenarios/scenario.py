@@ -32,7 +32,7 @@ _EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 class Scenario:
     """One run of a device with its controller, station back-end and test bed."""
 
-    device: str = "five-link"  # which device ("five-link" or "delta")
+    device: str = "five-link"  # which device: a name in the device registry (diagrams/devices)
     parameters: str = ""  # device parameter file (YAML), "" for the built-in defaults
     initial_q: list[float] = field(default_factory=list)  # rad, five-link joint angles at t = 0; [] for home
     initial_position: list[float] = field(default_factory=list)  # m, delta platform position at t = 0; [] for home
