@@ -19,7 +19,7 @@ from pydrake.common.yaml import yaml_load_typed
 from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.control.config import ControllerConfig
-from hapticsim.diagrams.devices.registry import DEVICES
+from hapticsim.diagrams.devices import device_names
 from hapticsim.diagrams.test_beds import ForceClamp, Free, LinearStage, OperatorHand, TestBed
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
@@ -32,7 +32,7 @@ _EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 class Scenario:
     """One run of a device with its controller, station back-end and test bed."""
 
-    device: str = "five-link"  # which device ("five-link" or "delta")
+    device: str = "five-link"  # which device: a name in the device registry (diagrams/devices)
     parameters: str = ""  # device parameter file (YAML), "" for the built-in defaults
     initial_q: list[float] = field(default_factory=list)  # rad, five-link joint angles at t = 0; [] for home
     initial_position: list[float] = field(default_factory=list)  # m, delta platform position at t = 0; [] for home
@@ -50,8 +50,8 @@ class Scenario:
 
     def validate(self, name="scenario") -> "Scenario":
         try:
-            if self.device not in DEVICES:
-                raise ValueError(f"device must be one of {', '.join(DEVICES)} (got {self.device!r})")
+            if self.device not in device_names():
+                raise ValueError(f"device must be one of {', '.join(device_names())} (got {self.device!r})")
             if self.initial_q and len(self.initial_q) != 3:
                 raise ValueError(f"initial_q needs 3 angles (got {len(self.initial_q)})")
             if self.initial_position and len(self.initial_position) != 3:
