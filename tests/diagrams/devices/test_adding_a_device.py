@@ -20,7 +20,7 @@ from hapticsim.diagrams.scenarios.scenario import Scenario
 from hapticsim.diagrams.simulation.run import simulate, summarize
 from hapticsim.diagrams.studies.calibration.model_method import calibrate_by_model
 from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings, VertexCalibrator
-from hapticsim.diagrams.test_beds.beds import Free
+from hapticsim.diagrams.test_beds import Free
 from hapticsim.hardware.simulated_device import MountedMechanism, SimulatedDevice
 
 NAME = "two-link-arm"
