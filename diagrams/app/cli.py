@@ -97,7 +97,8 @@ def cmd_view(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario, with_backend
+    from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+    from hapticsim.diagrams.scenarios.scenario import load_scenario
     from hapticsim.diagrams.simulation.outputs import save_run
     from hapticsim.diagrams.simulation.run import simulate
 

@@ -5,10 +5,7 @@ Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}
 {...}`, fields and units in diagrams/test_beds.py). Unknown keys are refused.
 """
 
-import copy
-import dataclasses
 import math
-import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -21,11 +18,8 @@ from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.diagrams.devices.registry import DEVICES
 from hapticsim.diagrams.test_beds.beds import SENSOR_TEST_BEDS, ForceClamp, Free, LinearStage, OperatorHand, TestBed
-from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
-
-_EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 @dataclass
@@ -116,57 +110,5 @@ def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
     return path.stem, scenario.validate(str(path))
 
 
-def apply_overrides(scenario: Scenario, assignments: list[str]) -> Scenario:
-    """A copy of scenario with `dotted.key=value` assignments applied (values parsed as YAML)."""
-    scenario = copy.deepcopy(scenario)
-    for assignment in assignments:
-        key, sep, text = assignment.partition("=")
-        if not sep or not key:
-            raise ValueError(f"--set needs key=value (got {assignment!r})")
-        *parents, leaf = key.split(".")
-        target = scenario
-        for part in parents:
-            if not dataclasses.is_dataclass(target) or not hasattr(target, part):
-                raise ValueError(f"--set {key}: unknown scenario key {part!r}")
-            target = getattr(target, part)
-        if not dataclasses.is_dataclass(target) or leaf not in {f.name for f in dataclasses.fields(target)}:
-            raise ValueError(f"--set {key}: unknown scenario key {leaf!r}")
-        value = yaml.safe_load(text)
-        old = getattr(target, leaf)
-        numeric = isinstance(old, (int, float)) and not isinstance(old, bool)
-        if numeric and isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(text.strip()):
-            value = float(text)  # YAML 1.1 reads 1e5 or 2.0e5 (no exponent sign, or no dot) as a string
-        if isinstance(old, bool):
-            ok = isinstance(value, bool)
-        elif isinstance(old, (int, float)):
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-            value = type(old)(value) if ok and not (isinstance(old, int) and value != int(value)) else value
-        elif isinstance(old, list):
-            ok = isinstance(value, list)
-        elif isinstance(old, str):
-            ok, value = True, str(value)
-        else:
-            ok = False
-        if not ok:
-            raise ValueError(
-                f"--set {key}: expected a value like {old!r}, got {text!r}"
-            )
-        setattr(target, leaf, value)
-    return scenario.validate("scenario after --set")
-
-
-def with_backend(scenario: Scenario, backend: str | None) -> Scenario:
-    """scenario with its station back-end replaced by "sim" or "stub" (None keeps it)."""
-    if backend is None:
-        return scenario
-    scenario = copy.deepcopy(scenario)
-    if backend == "sim" and not isinstance(scenario.backend, SimulatedDevice):
-        scenario.backend = SimulatedDevice(time_step=scenario.controller.period)
-    elif backend == "stub" and not isinstance(scenario.backend, DriverStub):
-        scenario.backend = DriverStub()
-        scenario.test_bed = Free()  # a stub has no plant for a test bed to hold
-    return scenario.validate(f"scenario with --backend {backend}")
-
-
-__all__ = ["Scenario", "load_scenario", "apply_overrides", "with_backend", "builtin_scenario_names",
+__all__ = ["Scenario", "load_scenario", "builtin_scenario_names",
            "ForceClamp", "Free", "LinearStage", "OperatorHand"]

@@ -7,7 +7,8 @@ import pytest
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.devices.five_link.station_plant import five_link_mechanism
-from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario, with_backend
+from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import build_scenario, simulate
 from hapticsim.diagrams.test_beds.beds import Free
 from hapticsim.hardware.driver_stub import DriverStub, StubDriver

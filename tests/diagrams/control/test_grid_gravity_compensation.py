@@ -10,7 +10,8 @@ from hapticsim.diagrams.devices.delta.kinematics import inverse_kinematics
 from hapticsim.diagrams.devices.delta.model import DeltaModel
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+from hapticsim.diagrams.scenarios.overrides import apply_overrides
+from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.calibration.model_method import calibrate_delta_by_model, calibrate_five_link_by_model
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from hapticsim.diagrams.common import metrics
-from hapticsim.diagrams.scenarios.scenario import apply_overrides, builtin_scenario_names, load_scenario, with_backend
-from hapticsim.diagrams.test_beds.beds import ForceClamp
+from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+from hapticsim.diagrams.scenarios.scenario import builtin_scenario_names, load_scenario
+from hapticsim.diagrams.test_beds.beds import ForceClamp, Free
 from hapticsim.hardware.driver_stub import DriverStub
 
 
@@ -54,6 +55,54 @@ def test_overrides_set_nested_fields_and_refuse_unknown_keys_and_types():
     for bad in ("controller.inertai=true", "duration=fast", "controller.inertia=3", "nokey"):
         with pytest.raises(ValueError):
             apply_overrides(scenario, [bad])
+
+
+def test_override_of_a_nested_field_keeps_its_siblings():
+    _, scenario = load_scenario("five-link-hold")
+    changed = apply_overrides(scenario, ["controller.derivative_cutoff_hz=40", "controller.friction_estimate.coulomb=[0, 0, 0]"])
+    assert changed.controller.derivative_cutoff_hz == 40.0
+    assert changed.controller.friction_estimate.coulomb == [0.0, 0.0, 0.0]
+    assert changed.controller.friction_estimate.viscous == scenario.controller.friction_estimate.viscous
+    assert changed.controller.gravity == scenario.controller.gravity
+
+
+def test_override_with_a_tag_replaces_the_union_value_and_a_dotted_key_updates_it():
+    _, hold = load_scenario("five-link-hold")
+    clamp = apply_overrides(hold, ["test_bed=!ForceClamp {}"])
+    assert clamp.test_bed == ForceClamp()  # a new ForceClamp at its defaults
+    stub = apply_overrides(hold, ["backend=!DriverStub {loopback_gain: 0.1}"])
+    assert isinstance(stub.backend, DriverStub) and stub.backend.loopback_gain == 0.1
+    _, display = load_scenario("five-link-force-display")
+    softer = apply_overrides(display, ["test_bed.damping=7", "test_bed.stiffness=1e4"])
+    assert softer.test_bed == ForceClamp(stiffness=1e4, damping=7.0)
+    # A tag naming the type already held merges into it, as in a file layered over a scenario.
+    retagged = apply_overrides(display, ["test_bed.damping=7", "test_bed=!ForceClamp {stiffness: 1e4}"])
+    assert retagged.test_bed == ForceClamp(stiffness=1e4, damping=7.0)
+    assert isinstance(apply_overrides(display, ["test_bed=!Free {}"]).test_bed, Free)
+
+
+def test_override_types_values_as_a_file_does():
+    _, scenario = load_scenario("five-link-hold")
+    changed = apply_overrides(scenario, ["duration=1e1", "desired_force=[0, 0, -1]"])
+    assert changed.duration == 10.0 and isinstance(changed.duration, float)
+    assert changed.desired_force == [0.0, 0.0, -1.0]
+    _, display = load_scenario("five-link-force-display")
+    assert apply_overrides(display, ["test_bed.stiffness=2.0e5"]).test_bed.stiffness == 2.0e5
+
+
+@pytest.mark.parametrize("assignment, named", [
+    ("controller.nope=1", "controller.nope"),
+    ("initial_q=[a, b, c]", "initial_q"),
+    ("desired_force=[0, 0]", "desired_force"),
+    ("test_bed.stiffness=1e4", "test_bed.stiffness"),  # five-link-hold's test bed is Free
+    ("controller.nope.deeper=1", "nope"),
+    ("duration=[1]", "duration"),
+])
+def test_a_bad_override_is_one_line_naming_its_key(assignment, named):
+    _, scenario = load_scenario("five-link-hold")
+    with pytest.raises(ValueError, match=named.replace(".", r"\.")) as error:
+        apply_overrides(scenario, [assignment])
+    assert "\n" not in str(error.value)
 
 
 def test_backend_switch_to_stub_drops_the_test_bed():

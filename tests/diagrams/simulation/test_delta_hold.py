@@ -5,7 +5,8 @@ import pytest
 from pydrake.systems.analysis import InitializeParams, Simulator
 
 from hapticsim.diagrams.common.closed_chain import loop_gap
-from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+from hapticsim.diagrams.scenarios.overrides import apply_overrides
+from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import build_scenario, initial_context, simulate, summarize
 
 
@@ -41,7 +42,7 @@ def test_delta_hold_keeps_every_loop_closed_below_1um():
 
 def test_the_stub_runs_the_same_delta_controller():
     name, scenario = load_scenario("delta-hold")
-    from hapticsim.diagrams.scenarios.scenario import with_backend
+    from hapticsim.diagrams.scenarios.overrides import with_backend
 
     log = simulate(name, with_backend(scenario, "stub"), duration=0.05)
     assert log.signals["encoder_angle"].shape[1] == 4 and np.abs(log.signals["motor_current"]).max() > 0.3

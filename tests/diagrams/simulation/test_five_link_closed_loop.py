@@ -6,7 +6,8 @@ import pytest
 
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+from hapticsim.diagrams.scenarios.overrides import apply_overrides
+from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate, summarize
 
 

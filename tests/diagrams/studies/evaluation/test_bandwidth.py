@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+from hapticsim.diagrams.scenarios.overrides import apply_overrides
+from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.evaluation import bandwidth
 

@@ -10,7 +10,8 @@ import pytest
 
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.scenarios.scenario import Scenario, apply_overrides, load_scenario, with_backend
+from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
 from hapticsim.diagrams.simulation.run import simulate, summarize
 from hapticsim.diagrams.studies.evaluation import parasitic_force as pf
 from hapticsim.diagrams.test_beds.beds import LinearStage
