@@ -9,14 +9,10 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Adder
 
 from hapticsim.systems.compensation.friction import FrictionModel, FrictionParameters
+from hapticsim.systems.validation import positive_int
 
 _INPUTS = ("joint_angle", "joint_velocity", "joint_acceleration")
 
-
-def _check_num_joints(num_joints):
-    if isinstance(num_joints, bool) or not isinstance(num_joints, (int, np.integer)) or num_joints < 1:
-        raise ValueError(f"num_joints must be a positive integer, got {num_joints!r}")
-    return int(num_joints)
 
 
 class ModelCompensator(LeafSystem):
@@ -54,7 +50,7 @@ class ModelCompensator(LeafSystem):
     def __init__(self, gravity_torque, mass_matrix, coriolis, num_joints, *, gravity=True, inertia=True,
                  coriolis_term=False, reflected_inertia=None):
         super().__init__()
-        n = _check_num_joints(num_joints)
+        n = positive_int("num_joints", num_joints)
         for name, function, enabled in (("gravity_torque", gravity_torque, gravity),
                                         ("mass_matrix", mass_matrix, inertia),
                                         ("coriolis", coriolis, coriolis_term)):
@@ -128,7 +124,7 @@ class DynamicsCompensator(Diagram):
     def __init__(self, gravity_torque, mass_matrix, coriolis, num_joints, *, gravity=True, inertia=True,
                  coriolis_term=False, friction: FrictionParameters | None = None, reflected_inertia=None):
         super().__init__()
-        n = _check_num_joints(num_joints)
+        n = positive_int("num_joints", num_joints)
         if friction is not None:
             if not isinstance(friction, FrictionParameters):
                 raise ValueError(f"friction must be FrictionParameters or None, got {type(friction).__name__}")

@@ -6,6 +6,8 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import DiscreteDerivative, LinearSystem
 
+from hapticsim.systems.validation import positive_int
+
 
 def _discrete_low_pass(size, period, cutoff_hz):
     """y_k = a y_{k-1} + (1 - a) u_k, a = exp(-2 pi cutoff_hz period), with state x = y_{k-1}.
@@ -50,8 +52,7 @@ class FilteredDerivative(Diagram):
 
     def __init__(self, num_joints, period, cutoff_hz):
         super().__init__()
-        if isinstance(num_joints, bool) or not isinstance(num_joints, (int, np.integer)) or num_joints < 1:
-            raise ValueError(f"num_joints must be a positive integer, got {num_joints!r}")
+        n = positive_int("num_joints", num_joints)
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period must be positive and finite, got {period} s")
         if not (math.isfinite(cutoff_hz) and 0 < cutoff_hz < 0.5 / period):
@@ -59,7 +60,6 @@ class FilteredDerivative(Diagram):
                              f"of period {period} s, got {cutoff_hz}")
         self._period = float(period)
         self._cutoff_hz = float(cutoff_hz)
-        n = int(num_joints)
 
         builder = DiagramBuilder()
         d_angle = builder.AddNamedSystem("angle_derivative", DiscreteDerivative(n, period, suppress_initial_transient=True))

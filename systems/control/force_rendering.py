@@ -3,6 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from hapticsim.systems.validation import positive_int
+
 
 class ForceRendering(LeafSystem):
     """Maps a desired handle force to joint torques through a configuration-dependent matrix.
@@ -30,10 +32,8 @@ class ForceRendering(LeafSystem):
         super().__init__()
         if not callable(force_to_torque):
             raise ValueError(f"force_to_torque must be a callable theta -> (num_joints x 3) matrix, got {force_to_torque!r}")
-        if isinstance(num_joints, bool) or not isinstance(num_joints, (int, np.integer)) or num_joints < 1:
-            raise ValueError(f"num_joints must be a positive integer, got {num_joints!r}")
         self._force_to_torque = force_to_torque
-        self._num_joints = int(num_joints)
+        self._num_joints = positive_int("num_joints", num_joints)
         self._joint_angle = self.DeclareVectorInputPort("joint_angle", self._num_joints)
         self._desired_force = self.DeclareVectorInputPort("desired_force", 3)
         # A function of the inputs alone: declaring so spares a recomputation whenever only time or

@@ -18,6 +18,8 @@ from collections.abc import Callable
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from hapticsim.systems.validation import positive_int
+
 
 def minimum_jerk(start, target, move_time: float, t: float):
     """(position, velocity) on the minimum-jerk path from start to target (m, m/s) at time t (s)."""
@@ -77,7 +79,7 @@ class HandlePositionController(LeafSystem):
             raise ValueError(f"velocity_cutoff_hz must lie below Nyquist, {0.5 / period:g} Hz "
                              f"(got {velocity_cutoff_hz})")
         self._position_of, self._force_to_torque = position_of, force_to_torque
-        self._n, self._h = int(num_joints), float(period)
+        self._n, self._h = positive_int("num_joints", num_joints), float(period)
         self._kp, self._ki, self._kd = float(kp), float(ki), float(kd)
         self._move_time = float(move_time)
         # Exact discretization of a first-order low-pass at the period.

@@ -10,6 +10,8 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from hapticsim.systems.validation import positive_int
+
 
 def dac_resolution_for_bits(bits, max_current):
     """Current step of a bipolar DAC of `bits` bits spanning +-max_current: 2 max_current / 2**bits (A).
@@ -17,8 +19,7 @@ def dac_resolution_for_bits(bits, max_current):
     12 bits over +-5 A gives 2.44 mA, that is 1.6e-3 N*m at a joint with K = 0.0603 N*m/A and
     G = 10.7: this step, not the encoders, sets the device's force resolution.
     """
-    if isinstance(bits, bool) or not isinstance(bits, (int, np.integer)) or bits < 1:
-        raise ValueError(f"bits must be a positive integer, got {bits!r}")
+    positive_int("bits", bits)
     if not (math.isfinite(max_current) and max_current > 0):
         raise ValueError(f"max_current must be positive and finite, got {max_current} A")
     return 2.0 * max_current / 2**bits
