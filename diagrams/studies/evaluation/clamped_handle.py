@@ -17,17 +17,18 @@ def parse_axis(axis) -> tuple[str, int]:
     raise ValueError(f"axis must be 'x', 'y', 'z' or 0, 1, 2, got {axis!r}")
 
 
-def clamped_scenario(initial_q, force, *, scenario: str = CLAMPED_SCENARIO, parameters: str = "", extra=()):
+def clamped_scenario(initial_q, force, *, scenario: str = CLAMPED_SCENARIO, parameters: str = "", **fields):
     """(name, Scenario): the handle clamped at initial_q (rad), `force` (N) commanded from t = 0.
 
     parameters: a device parameter file ("" for the built-in defaults), so that every simulated
-    measurement of an evaluation runs the same device as its static part.
+    measurement of an evaluation runs the same device as its static part. fields: other Scenario
+    fields to set (e.g. desired_force_frequency_hz).
     """
-    from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
+    from hapticsim.diagrams.scenarios.scenario import load_scenario
 
     name, sc = load_scenario(scenario)
-    sc = apply_overrides(sc, [f"desired_force={np.asarray(force, dtype=float).tolist()}", "desired_force_start=0.0",
-                              f"initial_q={np.asarray(initial_q, dtype=float).tolist()}", *extra])
     if parameters:
-        sc = dataclasses.replace(sc, parameters=str(parameters)).validate(name)
-    return name, sc
+        fields["parameters"] = str(parameters)
+    sc = dataclasses.replace(sc, desired_force=np.asarray(force, dtype=float).tolist(), desired_force_start=0.0,
+                             initial_q=np.asarray(initial_q, dtype=float).tolist(), **fields)
+    return name, sc.validate(name)

@@ -59,7 +59,7 @@ def _bandwidth_runner(axis: int, amplitude: float, pose, parameters: str):
 
     def run(frequency_hz: float):
         name, sc = clamped_scenario(pose, force, parameters=parameters,
-                                    extra=[f"desired_force_frequency_hz={frequency_hz}"])
+                                    desired_force_frequency_hz=float(frequency_hz))
         log = simulate(name, sc, duration=bandwidth.run_duration(frequency_hz))
         return log.time, log.signals["desired_force"][:, axis], log.signals["sensor_force"][:, axis]
 
