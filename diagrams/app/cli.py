@@ -131,16 +131,9 @@ def cmd_optimize_passive(args) -> int:
     params = _device_parameters(args.device, args.params)
     out = Path(args.out or f"out/optimize-passive-{args.device}")
     if args.device == "delta":
-        from hapticsim.diagrams.devices.delta.grid import workspace_grid
-        from hapticsim.diagrams.devices.delta.passive import PassiveDesign
-
-        progress("workspace grid (20 mm) ...")
-        grid = workspace_grid(params, 0.02)
-        progress(f"NSGA-II over f_n on {grid.count} vertices ...")
-        result = passive.optimize(params, grid, vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N,
-                                  random_seed=args.seed)
-        passive.plot_delta_comparison(params, grid, PassiveDesign(result["chosen"]["f_n_N"]),
-                                      out / "passive_comparison.png")
+        result, _ = passive.optimize_delta_with_figures(
+            params, out / "pareto.png", out / "passive_comparison.png",
+            vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N, random_seed=args.seed, progress=progress)
         result["figures"] = {"Pareto front (Fig. 5)": str(out / "pareto.png"),
                              "z force and maximum motor torque, none against passive (Fig. 6)":
                                  str(out / "passive_comparison.png")}
@@ -148,7 +141,7 @@ def cmd_optimize_passive(args) -> int:
         progress("NSGA-II over the counterbalances M_BC, M_BD ...")
         result = passive.optimize_five_link_counterbalances(params, random_seed=args.seed)
         result["figures"] = {"Pareto front": str(out / "pareto.png")}
-    passive.plot_pareto(result, out / "pareto.png")
+        passive.plot_pareto(result, out / "pareto.png")
     progress(f"reduction of the global maximum torque: {result['reduction_percent']:.2f} %")
     return _emit(result, args.json)
 

@@ -11,9 +11,7 @@ import time
 from pathlib import Path
 
 from hapticsim.diagrams.common.files import write_atomically, write_json
-
-PAPER = "Design of a new five-link haptic device considering its dynamics"
-DELTA_PAPER = "Improving the Force Display of Haptic Device Based on Gravity Compensation for Surgical Robotics"
+from hapticsim.diagrams.common.reference import DELTA, DELTA_TITLE, FIVE_LINK, FIVE_LINK_TITLE
 
 
 class Progress:
@@ -44,27 +42,30 @@ def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, s
     manip = evaluation["max_manipulability_force_N"]
     bw = evaluation["bandwidth_Hz"]
     cases = parasitic["cases"]
+    paper = {key: figure.printed for key, figure in FIVE_LINK.items()}
     return [
-        ("Workspace (x, y, z)", "60 x 30 x 80 cm",
+        ("Workspace (x, y, z)", paper["workspace_m"],
          " x ".join(f"{100 * e:.0f}" for e in ext) + f" cm ({evaluation['workspace_volume_m3'] * 1e3:.0f} L)",
          "reachable points within the joint limits and the singularity margin"),
-        ("Maximum continuous force, best point", "14 N",
+        ("Maximum continuous force, best point", paper["max_continuous_force_N"],
          f"{max(best.values()):.1f} N (" + ", ".join(f"{k} {v:.1f}" for k, v in best.items()) + ")",
          "largest force per direction anywhere in the workspace, 5 A per channel, gravity compensated"),
-        ("Maximum force at maximum manipulability", "5-6 N per direction",
+        ("Maximum force at maximum manipulability", paper["max_manipulability_force_N"],
          f"{min(manip.values()):.1f}-{max(manip.values()):.1f} N (" + ", ".join(f"{k} {v:.1f}" for k, v in manip.items()) + ")",
          "at the configuration of largest |det J|"),
-        ("Force bandwidth (-3 dB)", "70 Hz (y)", ", ".join(f"{k} {_fmt(v)} Hz" for k, v in bw.items()),
+        ("Force bandwidth (-3 dB)", paper["bandwidth_Hz"], ", ".join(f"{k} {_fmt(v)} Hz" for k, v in bw.items()),
          "stepped sine on the clamped handle through the whole chain"),
-        ("Force resolution", "0.007 N (y)", f"{_fmt(evaluation['force_resolution_N'])} N",
+        ("Force resolution", paper["force_resolution_N"], f"{_fmt(evaluation['force_resolution_N'])} N",
          "smallest command step giving a distinguishable measured step (12-bit DAC)"),
-        ("Parasitic force peak: none -> dynamics", "1.5 N -> 1.0 N",
+        ("Parasitic force peak: none -> dynamics",
+         f"{paper['parasitic_peak_none_N']} -> {paper['parasitic_peak_dynamics_N']}",
          f"{cases['none']['peak_N']:.2f} N -> {cases['dynamics']['peak_N']:.2f} N",
          "linear stage dragging the handle along x, zero force commanded"),
-        ("Parasitic tail: none -> dynamics + Coulomb", "0.8 N -> 0.4 N",
+        ("Parasitic tail: none -> dynamics + Coulomb",
+         f"{paper['parasitic_tail_none_N']} -> {paper['parasitic_tail_dynamics_coulomb_N']}",
          f"{cases['none']['tail_N']:.2f} N -> {cases['dynamics+coulomb']['tail_N']:.2f} N",
          "mean |F_x| at constant stage speed"),
-        ("Ringing with friction compensation", "appears (blamed on measurement delay)",
+        ("Ringing with friction compensation", paper["parasitic_ringing_dynamics_coulomb"],
          f"{cases['dynamics+coulomb']['ringing_N']:.3f} N (none: {cases['none']['ringing_N']:.3f} N)",
          "oscillation of F_x about its mean in the tail"),
     ]
@@ -73,14 +74,16 @@ def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, s
 def delta_passive_rows(result: dict) -> list[tuple[str, str, str, str]]:
     """(quantity, paper, hapticsim, how) for the delta device's passive compensation."""
     chosen = result["chosen"]
+    paper = {key: figure.printed for key, figure in DELTA.items()}
     return [
-        ("Reduction of the global maximum motor torque", "-79.98 % at f_n = 3.20 N (simulation)",
+        ("Reduction of the global maximum motor torque",
+         f"{paper['passive_torque_reduction_percent']} at f_n = {paper['passive_f_n_N']} (simulation)",
          f"-{result['reduction_percent']:.2f} % at f_n = {chosen['f_n_N']:.2f} N",
          "NSGA-II (pymoo) over f_n, objectives: max |M_a| over the 20 mm grid and |f_n|; chosen: least torque"),
         ("Maximum motor torque, none / passive", "not printed",
          f"{result['max_torque_none_Nm']:.3f} / {result['max_torque_passive_Nm']:.3f} N*m",
          "minimum-norm torques (eq. (11)) over every reachable vertex"),
-        ("Counterweight (leverage 2)", "0.32 kg on the prototype",
+        ("Counterweight (leverage 2)", f"{paper['counterweight_kg']} on the prototype",
          f"{chosen['counterweight_kg']:.2f} kg", "m = leverage f_n / g, from eq. (12)"),
     ]
 
@@ -93,27 +96,36 @@ def delta_active_rows(study_delta: dict, study_five_link: dict, gravity: dict, d
         return (f"{1000 * study['chosen_spacing_m']:.0f} mm: {study['chosen_max_deviation_N']:.3f} N, "
                 f"{study['chosen_vertices']} vertices")
 
-    twenty = dict(zip(study_delta["spacing_m"], study_delta["max_deviation_N"]))
+    spacing = DELTA["grid_spacing_m"].value
+    at_spacing = dict(zip(study_delta["spacing_m"], study_delta["max_deviation_N"]))
+    paper = {key: figure.printed for key, figure in DELTA.items()}
     cases = gravity["cases"]
     torques = gravity["max_torques"]
     return [
-        ("Grid spacing for a 0.1 N interpolation error (delta)", "20 mm: 0.097 N, 3023 vertices",
-         chosen(study_delta) + (f" (20 mm: {twenty[0.02]:.3f} N)" if 0.02 in twenty else ""),
+        (f"Grid spacing for a {paper['grid_threshold_N']} interpolation error (delta)",
+         f"{paper['grid_spacing_m']}: {paper['grid_max_deviation_N']}, {paper['grid_vertices']}",
+         chosen(study_delta) + (f" ({paper['grid_spacing_m']}: {at_spacing[spacing]:.3f} N)"
+                                if spacing in at_spacing else ""),
          "model calibration per spacing; largest error at cube centres, face centres and random points"),
         ("Same, five-link device", "not in the papers", chosen(study_five_link), "same study"),
-        ("Calibrated maximum motor torque, none -> passive", "-45.43 %",
+        ("Calibrated maximum motor torque, none -> passive",
+         paper["calibrated_torque_reduction_percent"],
          f"{gravity['max_torque_reduction_percent']:+.2f} % ({torques['max_torque_Nm']['none']:.3f} -> "
          f"{torques['max_torque_Nm']['passive']:.3f} N*m; statics on 20 mm: "
          f"{torques['statics_20mm']['reduction_percent']:+.2f} %)",
          f"procedure calibration on a {1000 * torques['spacing_m']:.0f} mm grid "
          f"({torques['vertices']} vertices), counterweight 0.32 kg (f_n = {torques['passive_force_N']:.2f} N)"),
-        ("Operator's required z force, no compensation", "> 8 N", f"{cases['none']['max_z_force_N']:.2f} N",
+        ("Operator's required z force, no compensation", paper["none_max_z_force_N"],
+         f"{cases['none']['max_z_force_N']:.2f} N",
          "OperatorHand: random smooth path through a 2000 N/m grasp, largest |F_z| of the hand"),
-        ("Same, passive", "-41.96 %", f"{gravity['passive_reduction_percent']:+.2f} % "
+        ("Same, passive", paper["passive_z_force_reduction_percent"],
+         f"{gravity['passive_reduction_percent']:+.2f} % "
          f"({cases['passive']['max_z_force_N']:.2f} N)", "counterweight mechanism, motors off"),
-        ("Same, combined (passive + grid)", "-94.98 %, < 0.49 N", f"{gravity['combined_reduction_percent']:+.2f} % "
+        ("Same, combined (passive + grid)",
+         f"{paper['combined_z_force_reduction_percent']}, {paper['combined_max_z_force_N']}",
+         f"{gravity['combined_reduction_percent']:+.2f} % "
          f"({cases['combined']['max_z_force_N']:.2f} N)", "mechanism + procedure-calibrated 20 mm grid"),
-        ("Force display deviation, 6 N along z / x / y", "< 0.6 N",
+        ("Force display deviation, 6 N along z / x / y", paper["force_display_deviation_N"],
          " / ".join(f"{display['max_deviation_N'][a]:.3f}" for a in ("z", "x", "y")) + " N",
          "platform clamped through a force sensor at a 20 mm cube's centre next to home, combined compensation"),
     ]
@@ -176,9 +188,7 @@ five-link</code>, <code>hapticsim params delta</code>); all of them are in <code
 
 def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None) -> Path:
     """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html."""
-    from hapticsim.diagrams.devices.delta.grid import workspace_grid
     from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.devices.delta.passive import PassiveDesign
     from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
     from hapticsim.diagrams.studies.evaluation.five_link import REPORT_NOTES, EvaluationSettings, evaluate_five_link
     from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
@@ -194,11 +204,7 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
 
     progress("delta device: passive compensation (NSGA-II) ...")
     delta = load_delta_parameters()
-    grid = workspace_grid(delta, 0.02)
-    optimization = passive.optimize(delta, grid)
-    passive.plot_pareto(optimization, out / "delta_pareto.png")
-    passive.plot_delta_comparison(delta, grid, PassiveDesign(optimization["chosen"]["f_n_N"]),
-                                  out / "delta_passive.png")
+    optimization, grid = passive.optimize_delta_with_figures(delta, out / "delta_pareto.png", out / "delta_passive.png")
     delta_figures = {"Delta: Pareto front of the passive compensation (Fig. 5)": str(out / "delta_pareto.png"),
                      "Delta: z force and maximum motor torque, none against passive (Fig. 6)":
                          str(out / "delta_passive.png")}
@@ -230,15 +236,16 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
         return {caption: Path(path).name for caption, path in figures.items()}
 
     sections = [
-        _section("Five-link device", PAPER, comparison_rows(evaluation, parasitic), REPORT_NOTES,
+        _section("Five-link device", FIVE_LINK_TITLE, comparison_rows(evaluation, parasitic), REPORT_NOTES,
                  names(five_link_figures)),
-        _section("Delta-like device: passive gravity compensation", DELTA_PAPER, delta_passive_rows(optimization),
-                 [f"Workspace: {grid.count} vertices on a 20 mm grid (paper: 3023). The paper prints no "
+        _section("Delta-like device: passive gravity compensation", DELTA_TITLE, delta_passive_rows(optimization),
+                 [f"Workspace: {grid.count} vertices on a 20 mm grid (paper: {DELTA['grid_vertices'].value}). "
+                  "The paper prints no "
                   "dimensions or masses; every delta parameter is chosen (diagrams/delta/default_parameters.yaml).",
                   "The mechanism's own mass is not in this statics: the paper has the pantographs balanced by "
                   "their own weight."],
                  names(delta_figures)),
-        _section("Delta-like device: calibration-based gravity compensation", DELTA_PAPER,
+        _section("Delta-like device: calibration-based gravity compensation", DELTA_TITLE,
                  delta_active_rows(study_delta, study_five_link, gravity, display), DELTA_ACTIVE_NOTES,
                  {caption: str(Path(path).relative_to(out)) for caption, path in active_figures.items()}),
     ]

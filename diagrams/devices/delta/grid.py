@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hapticsim.diagrams.common.reference import DELTA
 from hapticsim.diagrams.devices.delta import kinematics
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 
-DEFAULT_SPACING_M = 0.02  # m, the paper's grid (Section 4.2)
+DEFAULT_SPACING_M = DELTA["grid_spacing_m"].value  # m, the paper's grid (Section 4.2)
 DEFAULT_SINGULARITY_MARGIN = 0.05
 
 

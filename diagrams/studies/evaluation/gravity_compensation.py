@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
-from hapticsim.diagrams.devices.delta.grid import reachable_mask, workspace_grid
+from hapticsim.diagrams.common.reference import DELTA
+from hapticsim.diagrams.devices.delta.grid import DEFAULT_SPACING_M, reachable_mask, workspace_grid
 from hapticsim.diagrams.devices.delta.inspection import home_position
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.delta.passive import PassiveDesign, compensated_motor_torques
@@ -45,8 +46,15 @@ from hapticsim.diagrams.studies.calibration.procedure import (
 )
 from hapticsim.diagrams.test_beds.beds import ForceClamp, OperatorHand
 
-PAPER = {"max_torque_reduction_percent": -45.43, "none_max_z_force_N": 8.0, "passive_reduction_percent": -41.96,
-         "combined_reduction_percent": -94.98, "combined_max_z_force_N": 0.49, "force_display_deviation_N": 0.6}
+# The paper's figures as the experiments' JSON reports them beside their own.
+PAPER = {key: DELTA[name].value for key, name in (
+    ("max_torque_reduction_percent", "calibrated_torque_reduction_percent"),
+    ("none_max_z_force_N", "none_max_z_force_N"),
+    ("passive_reduction_percent", "passive_z_force_reduction_percent"),
+    ("combined_reduction_percent", "combined_z_force_reduction_percent"),
+    ("combined_max_z_force_N", "combined_max_z_force_N"),
+    ("force_display_deviation_N", "force_display_deviation_N"),
+)}
 
 
 def _default_hand():
@@ -65,14 +73,14 @@ class ExperimentSettings:
     # workspace out to its boundary, where the largest torques sit, and the statics at 20 mm are
     # reported beside it.
     torque_spacing_m: float = 0.08
-    grid_spacing_m: float = 0.02  # (b), (c): the paper's grid
+    grid_spacing_m: float = DEFAULT_SPACING_M  # (b), (c): the paper's grid
     # Shorter than the paper's 2 s + 1 s: each run moves one spacing from rest, and 0.4 s of hold is
     # more than the integral time constant of the position loop (0.25 s, ProcedureSettings).
     procedure: ProcedureSettings = field(default_factory=lambda: ProcedureSettings(move_s=0.4, hold_s=0.4,
                                                                                    average_s=0.2))
     manipulation_s: float = 15.0  # s, the operator's run (b)
     hand: object = field(default_factory=_default_hand)  # the OperatorHand of (b)
-    display_force_N: float = 6.0  # (c), the paper's 6 N
+    display_force_N: float = DELTA["force_display_command_N"].value  # N, (c): the paper's 6 N
     # (c) at home plus this offset (m): the centre of a 20 mm cube, half a spacing from every vertex, where
     # the interpolation is least favoured (at a vertex the grid is exact).
     display_offset_m: list = field(default_factory=lambda: [0.01, 0.01, 0.01])
@@ -123,7 +131,7 @@ def max_torque_comparison(out: Path, settings: ExperimentSettings, progress=None
     # The statics at the paper's 20 mm, for comparison: what the coarse calibrated grid should approach.
     params = load_delta_parameters()
     f_n = PassiveDesign.from_counterweight(params.counterweight_mass, params.leverage, params.g).f_n
-    reach = workspace_grid(params, 0.02)
+    reach = workspace_grid(params, DEFAULT_SPACING_M)
     statics_none = float(np.abs(compensated_motor_torques(params, reach, 0.0)).max())
     statics_passive = float(np.abs(compensated_motor_torques(params, reach, f_n)).max())
     return {

@@ -41,7 +41,7 @@ import dataclasses
 import numpy as np
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
-from hapticsim.diagrams.devices.delta.grid import WorkspaceGrid, workspace_grid
+from hapticsim.diagrams.devices.delta.grid import DEFAULT_SPACING_M, WorkspaceGrid, workspace_grid
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 from hapticsim.diagrams.devices.delta.passive import (
     PassiveDesign,
@@ -266,6 +266,20 @@ def optimize_five_link_counterbalances(
         "max_torque_passive_Nm": chosen["max_torque_Nm"],
         "reduction_percent": _reduction(none, chosen["max_torque_Nm"]),
     }
+
+
+def optimize_delta_with_figures(params: DeltaParameters, pareto_path, comparison_path, *, vary=VARY_F_N,
+                                random_seed: int = 0, progress=None) -> tuple[dict, WorkspaceGrid]:
+    """(result of `optimize`, grid) on the paper's 20 mm workspace grid, with the Pareto front (Fig. 5) written
+    to pareto_path and the none-against-passive comparison of the chosen design (Fig. 6) to comparison_path."""
+    progress = progress or (lambda message: None)
+    progress(f"workspace grid ({1e3 * DEFAULT_SPACING_M:.0f} mm) ...")
+    grid = workspace_grid(params, DEFAULT_SPACING_M)
+    progress(f"NSGA-II over f_n on {grid.count} vertices ...")
+    result = optimize(params, grid, vary=vary, random_seed=random_seed)
+    plot_pareto(result, pareto_path)
+    plot_delta_comparison(params, grid, PassiveDesign(result["chosen"]["f_n_N"]), comparison_path)
+    return result, grid
 
 
 # ----------------------------------------------------------------------------------------------- plots
