@@ -41,9 +41,15 @@ grow with delay; friction compensation adds none. With encoders ten times finer 
 motor turn) the ringing falls to 0.02 N and the peaks to 2.2 N (dynamics) and 1.4 N (with Coulomb).
 """
 
+import dataclasses
+import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
+from hapticsim.diagrams.common.reference import FIVE_LINK
+from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
+from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.test_beds.stage_metrics import (  # noqa: F401 (re-exported: the experiment's metrics)
     PEAK_GRACE_S,
     REST_WINDOW_S,
@@ -60,15 +66,33 @@ from hapticsim.diagrams.test_beds.stage_metrics import (  # noqa: F401 (re-expor
 SCENARIO = "five-link-parasitic-force"
 FIGURE_CASES = "parasitic_force.png"  # run_parasitic_force(out_dir=...) writes these
 FIGURE_SWEEP = "parasitic_force_cutoff_sweep.png"
-# The paper's three cases (Fig. 10 (a), (b), (c)) as scenario overrides.
+# The paper's three cases (Fig. 10 (a), (b), (c)) as the controller's compensation switches.
 CASES = {
-    "none": ["controller.gravity=false", "controller.inertia=false", "controller.friction=false"],
-    "dynamics": ["controller.gravity=true", "controller.inertia=true", "controller.friction=false"],
-    "dynamics+coulomb": ["controller.gravity=true", "controller.inertia=true", "controller.friction=true"],
+    "none": {"gravity": False, "inertia": False, "friction": False},
+    "dynamics": {"gravity": True, "inertia": True, "friction": False},
+    "dynamics+coulomb": {"gravity": True, "inertia": True, "friction": True},
 }
 DEFAULT_CUTOFFS_HZ = (5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 60.0, 80.0)
-PAPER = {"none": {"peak_N": 1.5, "tail_N": 0.8}, "dynamics": {"peak_N": 1.0, "tail_N": 0.8},
-         "dynamics+coulomb": {"tail_N": 0.4}}  # N, read from the text of Section 4.2
+# N, the paper's figures (Section 4.2) by case and metric, as the experiment's JSON reports them.
+PAPER = {
+    "none": {"peak_N": FIVE_LINK["parasitic_peak_none_N"].value, "tail_N": FIVE_LINK["parasitic_tail_none_N"].value},
+    "dynamics": {"peak_N": FIVE_LINK["parasitic_peak_dynamics_N"].value,
+                 "tail_N": FIVE_LINK["parasitic_tail_dynamics_N"].value},
+    "dynamics+coulomb": {"tail_N": FIVE_LINK["parasitic_tail_dynamics_coulomb_N"].value},
+}
+
+
+def case_scenario(base: Scenario, case: str, **controller) -> Scenario:
+    """base with the controller switches of `case` (a key of CASES) and any other controller fields set."""
+    if case not in CASES:
+        raise ValueError(f"unknown case {case!r}; choose from {', '.join(CASES)}")
+    config = dataclasses.replace(base.controller, **CASES[case], **controller)
+    return dataclasses.replace(base, controller=config).validate(f"{SCENARIO} ({case})")
+
+
+def case_overrides(case: str) -> list[str]:
+    """The `--set` assignments that give `case` on the command line (hapticsim simulate)."""
+    return [f"controller.{key}={str(value).lower()}" for key, value in CASES[case].items()]
 
 
 def _stage_settings(scenario, duration: float) -> dict:
@@ -85,6 +109,75 @@ def _stage_settings(scenario, duration: float) -> dict:
         "sensor_stiffness_N_m": stage.stiffness,
         "sensor_damping_N_s_m": stage.damping,
     }
+
+
+def _settings(base: Scenario, end: float, cases, sweep_case: str) -> dict:
+    """The result's "settings": what was run, for the reader to compare with the paper's set-up."""
+    friction = base.backend.friction
+    windows = stage_windows(base.test_bed)
+    return {
+        "scenario": SCENARIO,
+        "duration_s": end,
+        "initial_q_rad": list(base.initial_q),
+        "stage": _stage_settings(base, end),
+        "windows": {
+            "peak_s": windows["peak_window_s"],
+            "tail_s": [windows["tail_start_s"], end],
+            "ringing_moving_mean_s": RINGING_WINDOW_S,
+            "ringing": "RMS of F_x about its centred moving mean over the tail",
+        },
+        "true_friction": {"coulomb_Nm": list(friction.coulomb), "viscous_Nms_rad": list(friction.viscous),
+                          "smoothing_velocity_rad_s": friction.smoothing_velocity},
+        "friction_estimate_coulomb_Nm": list(base.controller.friction_estimate.coulomb),
+        "derivative_cutoff_Hz": base.controller.derivative_cutoff_hz,
+        "sweep_case": sweep_case,
+        "case_overrides": {case: case_overrides(case) for case in cases},
+    }
+
+
+class _Runs:
+    """Simulates the experiment's runs one after another, reporting each to progress, and reduces each."""
+
+    def __init__(self, name: str, base: Scenario, end: float, total: int, progress):
+        self.name, self.base, self.end, self.total, self.progress = name, base, end, total, progress
+        self.done = 0
+
+    def skip(self) -> None:
+        self.done += 1
+
+    def run(self, label: str, case: str, **controller):
+        self.done += 1
+        if self.progress is not None:
+            self.progress(f"parasitic-force {self.done}/{self.total}: {label}")
+        log = simulate(self.name, case_scenario(self.base, case, **controller), duration=self.end)
+        return log, stage_metrics(log.time, log.signals["sensor_force"], self.base.test_bed)
+
+
+def _cutoff_sweep(runs: _Runs, cutoffs_hz, sweep_case: str, results: dict) -> dict:
+    """{"cutoff_Hz", "ringing_N"}: sweep_case's ringing at each derivative filter cutoff."""
+    sweep = {"cutoff_Hz": [float(f) for f in cutoffs_hz], "ringing_N": []}
+    for cutoff in cutoffs_hz:
+        if sweep_case in results and abs(cutoff - runs.base.controller.derivative_cutoff_hz) < 1e-12:
+            runs.skip()  # the same (deterministic) run as the case itself
+            sweep["ringing_N"].append(results[sweep_case]["ringing_N"])
+            continue
+        _, metrics = runs.run(f"{sweep_case}, cutoff {cutoff:g} Hz", sweep_case, derivative_cutoff_hz=float(cutoff))
+        sweep["ringing_N"].append(metrics["ringing_N"])
+    return sweep
+
+
+def _write_figures(out_dir, logs: dict, cases, sweep: dict, sweep_case: str) -> dict:
+    """{caption: path} of the figures written to out_dir: the cases' F_x (with logs) and the sweep."""
+    figures = {}
+    if logs:
+        path = Path(out_dir) / FIGURE_CASES
+        plot_parasitic_force({case: logs[case] for case in cases}, path)
+        figures["Parasitic force F_x under the linear-stage drag, per compensation case (Fig. 10)"] = str(path)
+    if any(value is not None for value in sweep["ringing_N"]):
+        path = Path(out_dir) / FIGURE_SWEEP
+        plot_cutoff_sweep(sweep, path)
+        figures[f"Ringing of the tail against the derivative filter cutoff ({sweep_case})"] = str(path)
+    return figures
 
 
 def run_parasitic_force(
@@ -109,87 +202,28 @@ def run_parasitic_force(
     each case's SimulationLog by case name (for plot_parasitic_force). With out_dir, the figures are
     written there (FIGURE_CASES, FIGURE_SWEEP) and the result gains "figures": {caption: path}.
     """
-    import time as _time
-
-    from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario
-    from hapticsim.diagrams.simulation.run import simulate
-
     unknown = [case for case in (*cases, sweep_case) if case not in CASES]
     if unknown:
         raise ValueError(f"unknown case(s) {', '.join(map(repr, unknown))}; choose from {', '.join(CASES)}")
     if duration is not None and not duration > 0:
         raise ValueError(f"duration must be positive (got {duration} s)")
+    started = time.perf_counter()
     name, base = load_scenario(SCENARIO)
     end = base.duration if duration is None else float(duration)
-    stage = base.test_bed
-    total = len(cases) + len(cutoffs_hz)
-    done = 0
-    started = _time.perf_counter()
-
-    def run(label, overrides):
-        nonlocal done
-        done += 1
-        if progress is not None:
-            progress(f"parasitic-force {done}/{total}: {label}")
-        log = simulate(name, apply_overrides(base, overrides), duration=end)
-        return log, stage_metrics(log.time, log.signals["sensor_force"], stage)
-
+    runs = _Runs(name, base, end, len(cases) + len(cutoffs_hz), progress)
     if logs is None and out_dir is not None:
         logs = {}
     results = {}
     for case in cases:
-        log, results[case] = run(case, CASES[case])
+        log, results[case] = runs.run(case, case)
         if logs is not None:
             logs[case] = log
-    sweep = {"cutoff_Hz": [float(f) for f in cutoffs_hz], "ringing_N": []}
-    for cutoff in cutoffs_hz:
-        if sweep_case in results and abs(cutoff - base.controller.derivative_cutoff_hz) < 1e-12:
-            done += 1  # the same (deterministic) run as the case itself
-            sweep["ringing_N"].append(results[sweep_case]["ringing_N"])
-            continue
-        _, metrics = run(f"{sweep_case}, cutoff {cutoff:g} Hz",
-                         CASES[sweep_case] + [f"controller.derivative_cutoff_hz={float(cutoff)}"])
-        sweep["ringing_N"].append(metrics["ringing_N"])
-
-    friction = base.backend.friction
-    windows = stage_windows(stage)
-    result = {
-        "cases": results,
-        "cutoff_sweep": sweep,
-        "settings": {
-            "scenario": SCENARIO,
-            "duration_s": end,
-            "initial_q_rad": list(base.initial_q),
-            "stage": _stage_settings(base, end),
-            "windows": {
-                "peak_s": windows["peak_window_s"],
-                "tail_s": [windows["tail_start_s"], end],
-                "ringing_moving_mean_s": RINGING_WINDOW_S,
-                "ringing": "RMS of F_x about its centred moving mean over the tail",
-            },
-            "true_friction": {"coulomb_Nm": list(friction.coulomb), "viscous_Nms_rad": list(friction.viscous),
-                              "smoothing_velocity_rad_s": friction.smoothing_velocity},
-            "friction_estimate_coulomb_Nm": list(base.controller.friction_estimate.coulomb),
-            "derivative_cutoff_Hz": base.controller.derivative_cutoff_hz,
-            "sweep_case": sweep_case,
-            "case_overrides": {case: CASES[case] for case in cases},
-        },
-        "paper": PAPER,
-    }
+    sweep = _cutoff_sweep(runs, cutoffs_hz, sweep_case, results)
+    result = {"cases": results, "cutoff_sweep": sweep, "settings": _settings(base, end, cases, sweep_case),
+              "paper": PAPER}
     if out_dir is not None:
-        from pathlib import Path
-
-        figures = {}
-        if logs:
-            path = Path(out_dir) / FIGURE_CASES
-            plot_parasitic_force({case: logs[case] for case in cases}, path)
-            figures["Parasitic force F_x under the linear-stage drag, per compensation case (Fig. 10)"] = str(path)
-        if any(value is not None for value in sweep["ringing_N"]):
-            path = Path(out_dir) / FIGURE_SWEEP
-            plot_cutoff_sweep(sweep, path)
-            figures[f"Ringing of the tail against the derivative filter cutoff ({sweep_case})"] = str(path)
-        result["figures"] = figures
-    result["wall_time_s"] = _time.perf_counter() - started
+        result["figures"] = _write_figures(out_dir, logs, cases, sweep, sweep_case)
+    result["wall_time_s"] = time.perf_counter() - started
     return result
 
 

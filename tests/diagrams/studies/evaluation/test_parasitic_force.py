@@ -34,12 +34,12 @@ def run(scenario, overrides, duration=None):
 
 @pytest.fixture(scope="module")
 def none_frictionless(scenario):
-    return run(scenario, pf.CASES["none"] + NO_FRICTION, PEAK_RUN)
+    return run(scenario, pf.case_overrides("none") + NO_FRICTION, PEAK_RUN)
 
 
 @pytest.fixture(scope="module")
 def none_with_friction(scenario):
-    return run(scenario, pf.CASES["none"])  # the whole run: the tail is symmetric about x = 0
+    return run(scenario, pf.case_overrides("none"))  # the whole run: the tail is symmetric about x = 0
 
 
 def stage_window(log):
@@ -135,7 +135,7 @@ def test_dynamics_compensation_lowers_the_peak(scenario, none_frictionless):
     force_x = none_frictionless.signals["sensor_force"][:, 0]
     uncompensated = pf.peak_N(none_frictionless.time, force_x - force_x[np.searchsorted(none_frictionless.time, t0) - 1],
                               t0, t1)
-    compensated = run(scenario, pf.CASES["dynamics"] + NO_FRICTION, PEAK_RUN)
+    compensated = run(scenario, pf.case_overrides("dynamics") + NO_FRICTION, PEAK_RUN)
     assert np.abs(compensated.signals["sensor_force"][compensated.time < t0, 0]).max() < 0.05  # no load at rest
     peak = summarize(compensated)["peak_N"]
     assert peak < 0.95 * uncompensated
@@ -165,7 +165,7 @@ def test_uncompensated_tail_is_the_friction_torques_mapped_to_the_handle(none_wi
 
 
 def test_friction_compensation_lowers_the_tail(scenario, none_with_friction):
-    compensated = summarize(run(scenario, pf.CASES["dynamics+coulomb"]))
+    compensated = summarize(run(scenario, pf.case_overrides("dynamics+coulomb")))
     assert compensated["tail_N"] < 0.5 * summarize(none_with_friction)["tail_N"]
 
 
