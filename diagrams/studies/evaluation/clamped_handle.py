@@ -1,10 +1,16 @@
-"""What the force evaluations share: the axis names, and the clamped-handle scenario they all run."""
+"""What the force evaluations share: the axis names, the current limits, and the clamped-handle scenario they run."""
 
 import dataclasses
 
 import numpy as np
 
+from hapticsim.diagrams.control.config import ControllerConfig
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+
 AXES = {"x": 0, "y": 1, "z": 2}
+# The controller's current stage as configured by default: the limits the static analyses assume.
+MAX_CURRENT_A = ControllerConfig().max_current  # A per channel (the five-link paper's Table 1)
+DAC_BITS = ControllerConfig().dac_bits  # bits of the current DAC
 CLAMPED_SCENARIO = "five-link-force-display"
 
 
@@ -24,8 +30,6 @@ def clamped_scenario(initial_q, force, *, scenario: str = CLAMPED_SCENARIO, para
     measurement of an evaluation runs the same device as its static part. fields: other Scenario
     fields to set (e.g. desired_force_frequency_hz).
     """
-    from hapticsim.diagrams.scenarios.scenario import load_scenario
-
     name, sc = load_scenario(scenario)
     if parameters:
         fields["parameters"] = str(parameters)

@@ -49,7 +49,12 @@ from scipy.optimize import minimize
 from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 from hapticsim.diagrams.devices.five_link.workspace import sample_reachable_configurations
-from hapticsim.diagrams.studies.evaluation.clamped_handle import CLAMPED_SCENARIO, clamped_scenario, parse_axis
+from hapticsim.diagrams.studies.evaluation.clamped_handle import (
+    CLAMPED_SCENARIO,
+    MAX_CURRENT_A,
+    clamped_scenario,
+    parse_axis,
+)
 
 DIRECTIONS = {
     "+x": np.array([1.0, 0.0, 0.0]),
@@ -81,7 +86,7 @@ def _max_current(value) -> float:
     return float(value)
 
 
-def torque_limits(params: FiveLinkParameters, max_current: float = 5.0) -> np.ndarray:
+def torque_limits(params: FiveLinkParameters, max_current: float = MAX_CURRENT_A) -> np.ndarray:
     """K_i G_i I_max per joint (N*m): the most torque each motor delivers at the joint."""
     return np.asarray(params.K, dtype=float) * np.asarray(params.G, dtype=float) * _max_current(max_current)
 
@@ -102,7 +107,7 @@ def _largest_force(a: np.ndarray, n: np.ndarray, limits: np.ndarray) -> np.ndarr
 
 
 def max_force_along(
-    model, params: FiveLinkParameters, theta, direction, *, max_current: float = 5.0, gravity_compensated: bool = True
+    model, params: FiveLinkParameters, theta, direction, *, max_current: float = MAX_CURRENT_A, gravity_compensated: bool = True
 ) -> float:
     """The largest force (N) the device can render along `direction` at configuration theta (rad).
 
@@ -119,7 +124,7 @@ def max_force_along(
 
 
 def max_force_per_direction(
-    model, params: FiveLinkParameters, theta, *, max_current: float = 5.0, gravity_compensated: bool = True
+    model, params: FiveLinkParameters, theta, *, max_current: float = MAX_CURRENT_A, gravity_compensated: bool = True
 ) -> dict[str, float]:
     """max_force_along() for each of +x, -x, +y, -y, +z, -z (N)."""
     return {
@@ -129,7 +134,7 @@ def max_force_per_direction(
 
 
 def static_output_force(
-    model, params: FiveLinkParameters, theta, commanded_force, *, max_current: float = 5.0,
+    model, params: FiveLinkParameters, theta, commanded_force, *, max_current: float = MAX_CURRENT_A,
     gravity_compensated: bool = True,
 ) -> np.ndarray:
     """The force (N, base frame) a clamped, static handle receives for a commanded force (N).
@@ -166,7 +171,7 @@ def _configurations(params, samples, singularity_margin, seed) -> np.ndarray:
 
 def best_point(
     model, params: FiveLinkParameters, *, samples: int = 20_000, singularity_margin: float = 0.05, seed: int = 0,
-    max_current: float = 5.0, gravity_compensated: bool = True,
+    max_current: float = MAX_CURRENT_A, gravity_compensated: bool = True,
 ) -> dict[str, ForcePoint]:
     """Per direction (+x ... -z), the largest max_force_along() over the reachable workspace.
 
@@ -190,7 +195,7 @@ def best_point(
 
 def best_uniform_point(
     model, params: FiveLinkParameters, *, samples: int = 20_000, singularity_margin: float = 0.05, seed: int = 0,
-    max_current: float = 5.0, gravity_compensated: bool = True,
+    max_current: float = MAX_CURRENT_A, gravity_compensated: bool = True,
 ) -> ForcePoint:
     """The configuration whose weakest direction is strongest: the largest min over +-x, +-y, +-z of
     max_force_along(), over the same samples as best_point() (direction reported as "min").

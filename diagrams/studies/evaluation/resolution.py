@@ -43,13 +43,23 @@ at every step: the measured resolution, to within one fine step.
 """
 
 import gc
+import time
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.systems.analysis import InitializeParams, Simulator
+from pydrake.systems.primitives import ConstantVectorSource
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
-from hapticsim.diagrams.studies.evaluation.clamped_handle import CLAMPED_SCENARIO, clamped_scenario, parse_axis
+from hapticsim.diagrams.simulation.run import build_scenario, initial_context
+from hapticsim.diagrams.studies.evaluation.clamped_handle import (
+    CLAMPED_SCENARIO,
+    DAC_BITS,
+    MAX_CURRENT_A,
+    clamped_scenario,
+    parse_axis,
+)
 
 DEFAULT_NOISE_FLOOR_N = 1e-5  # N, see the module docstring
 
@@ -74,7 +84,7 @@ def _torque_steps(params: FiveLinkParameters, dac_step: float) -> np.ndarray:
     return np.asarray(params.K, dtype=float) * np.asarray(params.G, dtype=float) * _positive("dac_step", dac_step, "A")
 
 
-def dac_step_for(max_current: float = 5.0, bits: int = 12) -> float:
+def dac_step_for(max_current: float = MAX_CURRENT_A, bits: int = DAC_BITS) -> float:
     """The DAC's current step (A) of the controller: 2 max_current / 2**bits."""
     from hapticsim.systems.control.motor_current_stage import dac_resolution_for_bits
 
@@ -157,26 +167,8 @@ class Staircase:
     wall_time_s: float
 
 
-def staircase(
-    axis, step_N: float, levels: int, *, initial_q, base_force_N: float, dwell_s: float = 0.1,
-    settle_s: float = 0.3, average_s: float = 0.01, scenario: str = CLAMPED_SCENARIO, parameters: str = "",
-) -> Staircase:
-    """One run of the clamped handle with a staircase command: base_force_N + k step_N, k = 0..levels-1.
-
-    The force-display scenario at initial_q, with the command held at each level for dwell_s (the
-    first level settle_s longer, for the step from rest to the base force). One diagram, one
-    simulator: the scenario's constant force source is reset between levels, so the run continues
-    from the state the previous level left. measured_N is the sensor's mean over the last average_s
-    of each level. Wall time about 0.4 s per simulated second (0.3 + levels dwell_s).
-    """
-    import time
-
-    from pydrake.systems.analysis import InitializeParams, Simulator
-    from pydrake.systems.primitives import ConstantVectorSource
-
-    from hapticsim.diagrams.simulation.run import build_scenario, initial_context
-
-    name_axis, index = parse_axis(axis)
+def _check_staircase(step_N, levels, base_force_N, dwell_s, settle_s, average_s) -> tuple[float, float]:
+    """(dwell_s, average_s) as floats once every staircase argument is checked."""
     if isinstance(step_N, bool) or not isinstance(step_N, (int, float, np.floating)) or not np.isfinite(step_N):
         raise ValueError(f"step_N must be a finite number of N, got {step_N!r}")
     if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or levels < 2:
@@ -193,15 +185,11 @@ def staircase(
         raise ValueError(f"settle_s must be a non-negative number of s, got {settle_s!r}")
     if average_s > dwell_s:
         raise ValueError(f"average_s ({average_s} s) must not exceed dwell_s ({dwell_s} s)")
-    q = _theta(initial_q, "initial_q")
-    unit = np.eye(3)[index]
-    commanded = base_force_N + step_N * np.arange(levels)
+    return dwell_s, average_s
 
-    name, sc = clamped_scenario(q, commanded[0] * unit, scenario=scenario, parameters=parameters)
-    built = build_scenario(name, sc)
-    if "sensor_force" not in built.loggers:
-        raise ValueError(f"scenario {name} has no force clamp, so no sensor to read a staircase")
-    context = initial_context(built)
+
+def _step_through(built, context, forces, ends) -> float:
+    """Simulates built from context, holding forces[k] (N) until ends[k] (s); returns the wall time (s)."""
     source = built.diagram.GetSubsystemByName("desired_force_source")
     if not isinstance(source, ConstantVectorSource):
         # simulation.py builds a constant source for desired_force_start = 0; resetting it is how
@@ -212,18 +200,44 @@ def staircase(
     source_value = source.get_mutable_source_value(source.GetMyMutableContextFromRoot(context))
     simulator = Simulator(built.diagram, context)
     simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # done in initial_context
-    ends = settle_s + dwell_s * np.arange(1, levels + 1)
     start = time.perf_counter()
     collecting = gc.isenabled()
     gc.disable()  # as simulate() does: cyclic collections in the 1 kHz loop are pure overhead
     try:
-        for level, end in zip(commanded, ends):
-            source_value.SetFromVector(level * unit)
+        for force, end in zip(forces, ends):
+            source_value.SetFromVector(force)
             simulator.AdvanceTo(end)
     finally:
         if collecting:
             gc.enable()
-    wall = time.perf_counter() - start
+    return time.perf_counter() - start
+
+
+def staircase(
+    axis, step_N: float, levels: int, *, initial_q, base_force_N: float, dwell_s: float = 0.1,
+    settle_s: float = 0.3, average_s: float = 0.01, scenario: str = CLAMPED_SCENARIO, parameters: str = "",
+) -> Staircase:
+    """One run of the clamped handle with a staircase command: base_force_N + k step_N, k = 0..levels-1.
+
+    The force-display scenario at initial_q, with the command held at each level for dwell_s (the
+    first level settle_s longer, for the step from rest to the base force). One diagram, one
+    simulator: the scenario's constant force source is reset between levels, so the run continues
+    from the state the previous level left. measured_N is the sensor's mean over the last average_s
+    of each level. Wall time about 0.4 s per simulated second (0.3 + levels dwell_s).
+    """
+    name_axis, index = parse_axis(axis)
+    dwell_s, average_s = _check_staircase(step_N, levels, base_force_N, dwell_s, settle_s, average_s)
+    q = _theta(initial_q, "initial_q")
+    unit = np.eye(3)[index]
+    commanded = base_force_N + step_N * np.arange(levels)
+
+    name, sc = clamped_scenario(q, commanded[0] * unit, scenario=scenario, parameters=parameters)
+    built = build_scenario(name, sc)
+    if "sensor_force" not in built.loggers:
+        raise ValueError(f"scenario {name} has no force clamp, so no sensor to read a staircase")
+    context = initial_context(built)
+    ends = settle_s + dwell_s * np.arange(1, levels + 1)
+    wall = _step_through(built, context, [level * unit for level in commanded], ends)
 
     sensor = built.loggers["sensor_force"].FindLog(context)
     t = sensor.sample_times()
