@@ -60,23 +60,16 @@ def realtime_factor(scenario_name: str, repetitions: int = 3, duration: float = 
 
 
 def grid_lookup_us(lookups: int = 20000) -> dict:
-    """Wall time of one GridInterpolator lookup (fast path) on the delta device's 20 mm workspace grid."""
-    from hapticsim.diagrams.devices.delta.grid import workspace_grid
+    """Wall time of one GridInterpolator lookup (fast path) on the delta device's 20 mm model-calibrated grid."""
+    from hapticsim.diagrams.devices.delta.grid import DEFAULT_SPACING_M
     from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.devices.delta.statics import gravity_balance_batch
+    from hapticsim.diagrams.studies.calibration.model_method import calibrate_delta_by_model
     from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
-    params = load_delta_parameters()
-    grid = workspace_grid(params, 0.02)
-    shape = tuple(grid.indices.max(axis=0) - grid.indices.min(axis=0) + 1)
-    low = grid.indices.min(axis=0)
-    valid = np.zeros(shape, bool)
-    values = np.zeros(shape + (4,))
-    _, torques, ok = gravity_balance_batch(params, grid.points)
-    cells = tuple((grid.indices - low).T)
-    valid[cells], values[cells] = ok, torques
-    interpolator = GridInterpolator(grid.origin_m + grid.spacing_m * low, grid.spacing_m, values, valid)
-    points = grid.points[np.random.default_rng(0).integers(0, grid.count, lookups)] + 0.009
+    grid = calibrate_delta_by_model(load_delta_parameters(), DEFAULT_SPACING_M)
+    interpolator = GridInterpolator(grid.origin_m, grid.spacing_m, grid.torques_Nm, grid.valid)
+    vertices = grid.origin_m + grid.spacing_m * np.argwhere(grid.valid)
+    points = vertices[np.random.default_rng(0).integers(0, len(vertices), lookups)] + 0.009
     samples = []
     for p in points:
         start = time.perf_counter()
@@ -84,7 +77,7 @@ def grid_lookup_us(lookups: int = 20000) -> dict:
         samples.append(time.perf_counter() - start)
     samples = np.array(samples) * 1e6
     return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "lookups": lookups,
-            "vertices": int(grid.count)}
+            "vertices": len(vertices)}
 
 
 def calibration_vertices_per_s(workers: int = 2, vertices: int = 8) -> dict:
