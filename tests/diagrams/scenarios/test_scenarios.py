@@ -155,6 +155,15 @@ def test_simulate_cli_user_errors(args):
     assert result.stderr.strip().count("\n") == 0
 
 
+@pytest.mark.parametrize("assignment, named", [("controller.nope=1", "controller.nope"),
+                                                ("initial_q=[a, b, c]", "initial_q")])
+def test_simulate_cli_names_the_key_of_a_bad_override(assignment, named):
+    result = subprocess.run(["hapticsim", "simulate", "five-link-hold", "--set", assignment],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and named in result.stderr and "Traceback" not in result.stderr
+    assert result.stderr.strip().count("\n") == 0
+
+
 def test_the_delta_test_bed_scenarios_load_and_summarize():
     from hapticsim.diagrams.simulation.run import simulate, summarize
     from hapticsim.diagrams.test_beds.beds import OperatorHand

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hapticsim.diagrams.common.reference import FIVE_LINK
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
@@ -160,7 +161,8 @@ def test_uncompensated_tail_is_the_friction_torques_mapped_to_the_handle(none_wi
     assert np.all(np.abs(mapped) > 0.3)  # friction is there all along the tail, one sign
     summary = summarize(log)
     assert summary["tail_N"] == pytest.approx(np.abs(mapped).mean(), rel=0.05)
-    assert summary["tail_N"] == pytest.approx(0.8, abs=0.1)  # the scenario's friction is set for the paper's 0.8 N
+    # The scenario's friction is set for the paper's 0.8 N.
+    assert summary["tail_N"] == pytest.approx(FIVE_LINK["parasitic_tail_none_N"].value, abs=0.1)
     assert {"peak_N", "tail_N", "ringing_N"} <= set(summary) and "force_error_N" not in summary
 
 

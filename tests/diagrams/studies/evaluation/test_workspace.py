@@ -8,6 +8,7 @@ import pytest
 from samples import random_configurations
 from scipy.integrate import dblquad
 
+from hapticsim.diagrams.common.reference import FIVE_LINK
 from hapticsim.diagrams.devices.five_link import analytic
 from hapticsim.diagrams.devices.five_link.kinematics import (
     five_link_inverse_kinematics,
@@ -136,7 +137,7 @@ def test_singularity_margin_removes_the_near_singular_region_as_a_joint_space_in
 
 def test_default_device_workspace_is_the_papers_60_by_30_by_80_cm_within_20_percent(five_link_params):
     result = compute_workspace(five_link_params, samples=40_000, joint_samples=20_000)
-    paper = np.array([0.60, 0.30, 0.80])
+    paper = np.array(FIVE_LINK["workspace_m"].value)
     # Measured on the default device: 57.6 x 35.2 x 84.9 cm (y is the farthest off, +17 %).
     np.testing.assert_allclose(result.extents_m, paper, rtol=0.2)
     np.testing.assert_allclose(result.extents_m, result.bounds_m[1] - result.bounds_m[0])
