@@ -12,6 +12,8 @@ import sys
 
 import numpy as np
 
+from hapticsim.diagrams.common.reference import DELTA
+
 DEVICES = ("five-link", "delta")
 
 
@@ -392,7 +394,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     calibrate = commands.add_parser("calibrate", help="calibrate the holding forces on a grid of the workspace")
     calibrate.add_argument("device", choices=DEVICES)
-    calibrate.add_argument("--spacing", type=float, default=0.02, help="grid spacing in m (default 0.02)")
+    spacing = DELTA["grid_spacing_m"].value  # the delta paper's grid
+    calibrate.add_argument("--spacing", type=float, default=spacing, help=f"grid spacing in m (default {spacing:g})")
     calibrate.add_argument("--method", choices=("model", "procedure"), default="model",
                            help="model: a static solve per vertex; procedure: drive the simulated device to "
                            "each vertex, hold it and record the motor torques (default: model)")
