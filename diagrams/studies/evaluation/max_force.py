@@ -47,8 +47,10 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
-from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
+from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters, load_five_link_parameters
 from hapticsim.diagrams.devices.five_link.workspace import sample_reachable_configurations
+from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.evaluation.clamped_handle import (
     CLAMPED_SCENARIO,
     MAX_CURRENT_A,
@@ -274,10 +276,6 @@ def force_sweep(
     the sensor force over the last `window_s` s (the clamp's transient has died out by then). About
     0.3 s of wall time per level.
     """
-    from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
-    from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-    from hapticsim.diagrams.simulation.run import simulate
-
     name_axis, index = parse_axis(axis)
     levels = np.asarray(commanded_N, dtype=float)
     if levels.ndim != 1 or levels.size == 0 or not np.all(np.isfinite(levels)):

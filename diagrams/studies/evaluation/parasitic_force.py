@@ -266,7 +266,7 @@ def plot_cutoff_sweep(sweep: dict, path):
         raise ValueError("the sweep has no ringing values to plot")
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
-    from matplotlib.ticker import NullFormatter, ScalarFormatter
+    from matplotlib.ticker import NullFormatter, ScalarFormatter  # loaded with pyplot(), only to draw
 
     ax.loglog(*zip(*pairs), "o-")
     ax.set_xticks([f for f, _ in pairs])

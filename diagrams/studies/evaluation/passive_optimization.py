@@ -73,6 +73,7 @@ def _check_int(name, value, minimum):
 
 def _nsga2(n_var, xl, xu, objectives, population, generations, random_seed):
     """Runs pymoo's NSGA-II on objectives(X (P, n_var)) -> F (P, 2); returns its final non-dominated (X, F)."""
+    # pymoo takes most of a second to import; only an optimization needs it.
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.config import Config
     from pymoo.core.problem import Problem

@@ -60,6 +60,7 @@ from hapticsim.diagrams.studies.evaluation.clamped_handle import (
     clamped_scenario,
     parse_axis,
 )
+from hapticsim.systems.control.motor_current_stage import dac_resolution_for_bits
 
 DEFAULT_NOISE_FLOOR_N = 1e-5  # N, see the module docstring
 
@@ -86,8 +87,6 @@ def _torque_steps(params: FiveLinkParameters, dac_step: float) -> np.ndarray:
 
 def dac_step_for(max_current: float = MAX_CURRENT_A, bits: int = DAC_BITS) -> float:
     """The DAC's current step (A) of the controller: 2 max_current / 2**bits."""
-    from hapticsim.systems.control.motor_current_stage import dac_resolution_for_bits
-
     try:
         return dac_resolution_for_bits(bits, max_current)
     except ValueError as error:
