@@ -13,6 +13,7 @@ import sys
 
 import numpy as np
 
+from hapticsim.diagrams.common.reference import DELTA
 from hapticsim.diagrams.devices import DEVICES, get_device
 
 
@@ -73,7 +74,8 @@ def cmd_view(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario, with_backend
+    from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+    from hapticsim.diagrams.scenarios.scenario import load_scenario
     from hapticsim.diagrams.simulation.outputs import save_run
     from hapticsim.diagrams.simulation.run import simulate
 
@@ -109,16 +111,9 @@ def cmd_optimize_passive(args) -> int:
     # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
     # counterbalance masses.
     if device.has_passive_compensation:
-        from hapticsim.diagrams.devices.delta.grid import workspace_grid
-        from hapticsim.diagrams.devices.delta.passive import PassiveDesign
-
-        progress("workspace grid (20 mm) ...")
-        grid = workspace_grid(params, 0.02)
-        progress(f"NSGA-II over f_n on {grid.count} vertices ...")
-        result = passive.optimize(params, grid, vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N,
-                                  random_seed=args.seed)
-        passive.plot_delta_comparison(params, grid, PassiveDesign(result["chosen"]["f_n_N"]),
-                                      out / "passive_comparison.png")
+        result, _ = passive.optimize_delta_with_figures(
+            params, out / "pareto.png", out / "passive_comparison.png",
+            vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N, random_seed=args.seed, progress=progress)
         result["figures"] = {"Pareto front (Fig. 5)": str(out / "pareto.png"),
                              "z force and maximum motor torque, none against passive (Fig. 6)":
                                  str(out / "passive_comparison.png")}
@@ -126,7 +121,7 @@ def cmd_optimize_passive(args) -> int:
         progress("NSGA-II over the counterbalances M_BC, M_BD ...")
         result = passive.optimize_five_link_counterbalances(params, random_seed=args.seed)
         result["figures"] = {"Pareto front": str(out / "pareto.png")}
-    passive.plot_pareto(result, out / "pareto.png")
+        passive.plot_pareto(result, out / "pareto.png")
     progress(f"reduction of the global maximum torque: {result['reduction_percent']:.2f} %")
     return _emit(result, args.json)
 
@@ -374,7 +369,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     calibrate = commands.add_parser("calibrate", help="calibrate the holding forces on a grid of the workspace")
     calibrate.add_argument("device", choices=DEVICES)
-    calibrate.add_argument("--spacing", type=float, default=0.02, help="grid spacing in m (default 0.02)")
+    spacing = DELTA["grid_spacing_m"].value  # the delta paper's grid
+    calibrate.add_argument("--spacing", type=float, default=spacing, help=f"grid spacing in m (default {spacing:g})")
     calibrate.add_argument("--method", choices=("model", "procedure"), default="model",
                            help="model: a static solve per vertex; procedure: drive the simulated device to "
                            "each vertex, hold it and record the motor torques (default: model)")
