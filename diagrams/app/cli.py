@@ -13,7 +13,8 @@ import sys
 
 import numpy as np
 
-DEVICES = ("five-link", "delta")
+from hapticsim.diagrams.common.reference import DELTA
+from hapticsim.diagrams.devices import DEVICES, get_device
 
 
 class _Parser(argparse.ArgumentParser):
@@ -35,14 +36,7 @@ def _floats(text: str, count: int, name: str) -> np.ndarray:
 
 
 def _device_parameters(device: str, path):
-    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-
-    if device == "five-link":
-        return load_five_link_parameters(path)
-    if device == "delta":
-        return load_delta_parameters(path)
-    raise ValueError(f"unknown device {device!r}; choose from {', '.join(DEVICES)}")
+    return get_device(device).load_parameters(path)
 
 
 def _emit(result: dict, json_path) -> int:
@@ -56,49 +50,32 @@ def _emit(result: dict, json_path) -> int:
 
 
 def cmd_inspect(args) -> int:
-    params = _device_parameters(args.device, args.params)
-    if args.device == "delta":
-        from hapticsim.diagrams.devices.delta.inspection import format_delta_inspection, inspect_delta
-
-        if args.q is not None:
-            raise ValueError("the delta device is inspected at a platform position: use --p X,Y,Z")
-        p = _floats(args.p, 3, "--p") if args.p is not None else None
-        report = inspect_delta(params, p, allow_unreachable=args.json, passive=args.passive == "on")
-        print(json.dumps(report, indent=2) if args.json else format_delta_inspection(report))
-        return 0
-    from hapticsim.diagrams.devices.five_link.inspection import format_inspection, inspect_five_link
-
-    if args.p is not None:
-        raise ValueError("the five-link device is inspected at joint angles: use --q T1,T2,T3")
-    q = _floats(args.q, 3, "--q") if args.q is not None else None
-    report = inspect_five_link(params, q)
-    print(json.dumps(report, indent=2) if args.json else format_inspection(report))
+    device = get_device(args.device)
+    params = device.load_parameters(args.params)
+    given = {"q": args.q, "p": args.p}
+    option = device.inspection_option
+    if any(value is not None for name, value in given.items() if name != option):
+        raise ValueError(f"the {device.name} device is inspected at {device.inspection_usage}")
+    at = _floats(given[option], 3, f"--{option}") if given[option] is not None else None
+    report = device.inspect(params, at, passive=args.passive == "on", allow_unreachable=args.json)
+    print(json.dumps(report, indent=2) if args.json else device.format_inspection(report))
     return 0
 
 
 def cmd_params(args) -> int:
-    from hapticsim.diagrams.devices.delta import parameters as delta
-    from hapticsim.diagrams.devices.five_link import parameters as five_link
-
-    sys.stdout.write((delta if args.device == "delta" else five_link).default_parameters_text())
+    sys.stdout.write(get_device(args.device).default_parameters_text())
     return 0
 
 
 def cmd_view(args) -> int:
-    params = _device_parameters(args.device, args.params)
-    if args.device == "delta":
-        from hapticsim.diagrams.devices.delta.viewer import view_delta
-
-        view_delta(params, duration=args.duration)
-    else:
-        from hapticsim.diagrams.devices.five_link.viewer import view_five_link
-
-        view_five_link(params, duration=args.duration)
+    device = get_device(args.device)
+    device.view(device.load_parameters(args.params), duration=args.duration)
     return 0
 
 
 def cmd_simulate(args) -> int:
-    from hapticsim.diagrams.scenarios.scenario import apply_overrides, load_scenario, with_backend
+    from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+    from hapticsim.diagrams.scenarios.scenario import load_scenario
     from hapticsim.diagrams.simulation.outputs import save_run
     from hapticsim.diagrams.simulation.run import simulate
 
@@ -128,19 +105,15 @@ def cmd_optimize_passive(args) -> int:
     from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
 
     progress = Progress()
-    params = _device_parameters(args.device, args.params)
+    device = get_device(args.device)
+    params = device.load_parameters(args.params)
     out = Path(args.out or f"out/optimize-passive-{args.device}")
-    if args.device == "delta":
-        from hapticsim.diagrams.devices.delta.grid import workspace_grid
-        from hapticsim.diagrams.devices.delta.passive import PassiveDesign
-
-        progress("workspace grid (20 mm) ...")
-        grid = workspace_grid(params, 0.02)
-        progress(f"NSGA-II over f_n on {grid.count} vertices ...")
-        result = passive.optimize(params, grid, vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N,
-                                  random_seed=args.seed)
-        passive.plot_delta_comparison(params, grid, PassiveDesign(result["chosen"]["f_n_N"]),
-                                      out / "passive_comparison.png")
+    # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
+    # counterbalance masses.
+    if device.has_passive_compensation:
+        result, _ = passive.optimize_delta_with_figures(
+            params, out / "pareto.png", out / "passive_comparison.png",
+            vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N, random_seed=args.seed, progress=progress)
         result["figures"] = {"Pareto front (Fig. 5)": str(out / "pareto.png"),
                              "z force and maximum motor torque, none against passive (Fig. 6)":
                                  str(out / "passive_comparison.png")}
@@ -148,33 +121,29 @@ def cmd_optimize_passive(args) -> int:
         progress("NSGA-II over the counterbalances M_BC, M_BD ...")
         result = passive.optimize_five_link_counterbalances(params, random_seed=args.seed)
         result["figures"] = {"Pareto front": str(out / "pareto.png")}
-    passive.plot_pareto(result, out / "pareto.png")
+        passive.plot_pareto(result, out / "pareto.png")
     progress(f"reduction of the global maximum torque: {result['reduction_percent']:.2f} %")
     return _emit(result, args.json)
 
 
 def cmd_calibrate(args) -> int:
     from hapticsim.diagrams.app.report import Progress
-    from hapticsim.diagrams.studies.calibration.model_method import (
-        calibrate_delta_by_model,
-        calibrate_five_link_by_model,
-    )
 
     if not args.spacing > 0:
         raise ValueError(f"--spacing must be positive (got {args.spacing} m)")
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1 (got {args.workers})")
-    if args.passive == "on" and args.device != "delta":
-        raise ValueError("--passive on is the delta device's counterweight mechanism")
-    params = _device_parameters(args.device, args.params)
+    device = get_device(args.device)
+    if args.passive == "on" and not device.has_passive_compensation:
+        raise ValueError(f"--passive on is a counterweight mechanism, and the {device.name} device has none")
+    params = device.load_parameters(args.params)
     out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
     progress = Progress()
     if args.method == "model":
         if args.resume or args.workers != 1 or args.passive == "on":
             raise ValueError("--resume, --workers and --passive are options of --method procedure")
         progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
-        calibrate = calibrate_delta_by_model if args.device == "delta" else calibrate_five_link_by_model
-        grid = calibrate(params, args.spacing)
+        grid = device.model_calibration(params, args.spacing)
         grid.save(out)
     else:
         grid = _calibrate_by_procedure(args, params, out, progress)
@@ -400,7 +369,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     calibrate = commands.add_parser("calibrate", help="calibrate the holding forces on a grid of the workspace")
     calibrate.add_argument("device", choices=DEVICES)
-    calibrate.add_argument("--spacing", type=float, default=0.02, help="grid spacing in m (default 0.02)")
+    spacing = DELTA["grid_spacing_m"].value  # the delta paper's grid
+    calibrate.add_argument("--spacing", type=float, default=spacing, help=f"grid spacing in m (default {spacing:g})")
     calibrate.add_argument("--method", choices=("model", "procedure"), default="model",
                            help="model: a static solve per vertex; procedure: drive the simulated device to "
                            "each vertex, hold it and record the motor torques (default: model)")

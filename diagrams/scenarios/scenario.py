@@ -5,10 +5,7 @@ Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}
 {...}`, fields and units in diagrams/test_beds/). Unknown keys are refused.
 """
 
-import copy
-import dataclasses
 import math
-import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -20,20 +17,17 @@ from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.common.yaml_files import check_against_schema, read_yaml_mapping
 from hapticsim.diagrams.control.config import ControllerConfig
-from hapticsim.diagrams.devices.registry import DEVICES
+from hapticsim.diagrams.devices import device_names
 from hapticsim.diagrams.test_beds import ForceClamp, Free, LinearStage, OperatorHand, TestBed
-from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
-
-_EXPONENT_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 @dataclass
 class Scenario:
     """One run of a device with its controller, station back-end and test bed."""
 
-    device: str = "five-link"  # which device ("five-link" or "delta")
+    device: str = "five-link"  # which device: a name in the device registry (diagrams/devices)
     parameters: str = ""  # device parameter file (YAML), "" for the built-in defaults
     initial_q: list[float] = field(default_factory=list)  # rad, five-link joint angles at t = 0; [] for home
     initial_position: list[float] = field(default_factory=list)  # m, delta platform position at t = 0; [] for home
@@ -51,8 +45,8 @@ class Scenario:
 
     def validate(self, name="scenario") -> "Scenario":
         try:
-            if self.device not in DEVICES:
-                raise ValueError(f"device must be one of {', '.join(DEVICES)} (got {self.device!r})")
+            if self.device not in device_names():
+                raise ValueError(f"device must be one of {', '.join(device_names())} (got {self.device!r})")
             if self.initial_q and len(self.initial_q) != 3:
                 raise ValueError(f"initial_q needs 3 angles (got {len(self.initial_q)})")
             if self.initial_position and len(self.initial_position) != 3:
@@ -114,58 +108,5 @@ def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
     return path.stem, scenario.validate(str(path))
 
 
-def apply_overrides(scenario: Scenario, assignments: list[str]) -> Scenario:
-    """A copy of scenario with `dotted.key=value` assignments applied (values parsed as YAML)."""
-    scenario = copy.deepcopy(scenario)
-    for assignment in assignments:
-        key, sep, text = assignment.partition("=")
-        if not sep or not key:
-            raise ValueError(f"--set needs key=value (got {assignment!r})")
-        *parents, leaf = key.split(".")
-        target = scenario
-        for part in parents:
-            if not dataclasses.is_dataclass(target) or not hasattr(target, part):
-                raise ValueError(f"--set {key}: unknown scenario key {part!r}")
-            target = getattr(target, part)
-        if not dataclasses.is_dataclass(target) or leaf not in {f.name for f in dataclasses.fields(target)}:
-            raise ValueError(f"--set {key}: unknown scenario key {leaf!r}")
-        value = yaml.safe_load(text)
-        old = getattr(target, leaf)
-        numeric = isinstance(old, (int, float)) and not isinstance(old, bool)
-        if numeric and isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(text.strip()):
-            value = float(text)  # YAML 1.1 reads 1e5 or 2.0e5 (no exponent sign, or no dot) as a string
-        if isinstance(old, bool):
-            ok = isinstance(value, bool)
-        elif isinstance(old, (int, float)):
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-            value = type(old)(value) if ok and not (isinstance(old, int) and value != int(value)) else value
-        elif isinstance(old, list):
-            ok = isinstance(value, list)
-        elif isinstance(old, str):
-            ok, value = True, str(value)
-        else:
-            ok = False
-        if not ok:
-            raise ValueError(
-                f"--set {key}: expected a value like {old!r}, got {text!r}"
-            )
-        setattr(target, leaf, value)
-    return scenario.validate("scenario after --set")
-
-
-def with_backend(scenario: Scenario, backend: str | None) -> Scenario:
-    """scenario with its station back-end replaced by "sim" or "stub" (None keeps it)."""
-    if backend is None:
-        return scenario
-    scenario = copy.deepcopy(scenario)
-    if backend == "sim" and not isinstance(scenario.backend, SimulatedDevice):
-        scenario.backend = SimulatedDevice(time_step=scenario.controller.period)
-    elif backend == "stub" and not isinstance(scenario.backend, DriverStub):
-        scenario.backend = DriverStub()
-        if scenario.test_bed.needs_plant:
-            scenario.test_bed = Free()  # a stub has no plant for a test bed to hold
-    return scenario.validate(f"scenario with --backend {backend}")
-
-
-__all__ = ["Scenario", "load_scenario", "apply_overrides", "with_backend", "builtin_scenario_names",
+__all__ = ["Scenario", "load_scenario", "builtin_scenario_names",
            "ForceClamp", "Free", "LinearStage", "OperatorHand"]

@@ -41,7 +41,7 @@ import dataclasses
 import numpy as np
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
-from hapticsim.diagrams.devices.delta.grid import WorkspaceGrid, workspace_grid
+from hapticsim.diagrams.devices.delta.grid import DEFAULT_SPACING_M, WorkspaceGrid, workspace_grid
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 from hapticsim.diagrams.devices.delta.passive import (
     PassiveDesign,
@@ -73,6 +73,7 @@ def _check_int(name, value, minimum):
 
 def _nsga2(n_var, xl, xu, objectives, population, generations, random_seed):
     """Runs pymoo's NSGA-II on objectives(X (P, n_var)) -> F (P, 2); returns its final non-dominated (X, F)."""
+    # pymoo takes most of a second to import; only an optimization needs it.
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.config import Config
     from pymoo.core.problem import Problem
@@ -268,6 +269,20 @@ def optimize_five_link_counterbalances(
     }
 
 
+def optimize_delta_with_figures(params: DeltaParameters, pareto_path, comparison_path, *, vary=VARY_F_N,
+                                random_seed: int = 0, progress=None) -> tuple[dict, WorkspaceGrid]:
+    """(result of `optimize`, grid) on the paper's 20 mm workspace grid, with the Pareto front (Fig. 5) written
+    to pareto_path and the none-against-passive comparison of the chosen design (Fig. 6) to comparison_path."""
+    progress = progress or (lambda message: None)
+    progress(f"workspace grid ({1e3 * DEFAULT_SPACING_M:.0f} mm) ...")
+    grid = workspace_grid(params, DEFAULT_SPACING_M)
+    progress(f"NSGA-II over f_n on {grid.count} vertices ...")
+    result = optimize(params, grid, vary=vary, random_seed=random_seed)
+    plot_pareto(result, pareto_path)
+    plot_delta_comparison(params, grid, PassiveDesign(result["chosen"]["f_n_N"]), comparison_path)
+    return result, grid
+
+
 # ----------------------------------------------------------------------------------------------- plots
 
 
@@ -276,7 +291,7 @@ def plot_pareto(result: dict, path) -> None:
 
     plt = pyplot()
     pareto, chosen = result["pareto"], result["chosen"]
-    if result.get("device") == "five-link":
+    if "counterbalance_kg" in chosen:  # the counterbalance optimization's result, whatever the device
         key, label = "counterbalance_kg", "total counterbalance mass M_BC + M_BD (kg)"
     elif tuple(result.get("vary", VARY_F_N)) == VARY_LEVER:
         key, label = "counterweight_kg", "counterweight mass m_cw (kg)"

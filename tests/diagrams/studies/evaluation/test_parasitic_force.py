@@ -8,9 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hapticsim.diagrams.common.reference import FIVE_LINK
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-from hapticsim.diagrams.scenarios.scenario import Scenario, apply_overrides, load_scenario, with_backend
+from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
 from hapticsim.diagrams.simulation.run import simulate, summarize
 from hapticsim.diagrams.studies.evaluation import parasitic_force as pf
 from hapticsim.diagrams.test_beds import LinearStage
@@ -33,12 +35,12 @@ def run(scenario, overrides, duration=None):
 
 @pytest.fixture(scope="module")
 def none_frictionless(scenario):
-    return run(scenario, pf.CASES["none"] + NO_FRICTION, PEAK_RUN)
+    return run(scenario, pf.case_overrides("none") + NO_FRICTION, PEAK_RUN)
 
 
 @pytest.fixture(scope="module")
 def none_with_friction(scenario):
-    return run(scenario, pf.CASES["none"])  # the whole run: the tail is symmetric about x = 0
+    return run(scenario, pf.case_overrides("none"))  # the whole run: the tail is symmetric about x = 0
 
 
 def stage_window(log):
@@ -134,7 +136,7 @@ def test_dynamics_compensation_lowers_the_peak(scenario, none_frictionless):
     force_x = none_frictionless.signals["sensor_force"][:, 0]
     uncompensated = pf.peak_N(none_frictionless.time, force_x - force_x[np.searchsorted(none_frictionless.time, t0) - 1],
                               t0, t1)
-    compensated = run(scenario, pf.CASES["dynamics"] + NO_FRICTION, PEAK_RUN)
+    compensated = run(scenario, pf.case_overrides("dynamics") + NO_FRICTION, PEAK_RUN)
     assert np.abs(compensated.signals["sensor_force"][compensated.time < t0, 0]).max() < 0.05  # no load at rest
     peak = summarize(compensated)["peak_N"]
     assert peak < 0.95 * uncompensated
@@ -159,12 +161,13 @@ def test_uncompensated_tail_is_the_friction_torques_mapped_to_the_handle(none_wi
     assert np.all(np.abs(mapped) > 0.3)  # friction is there all along the tail, one sign
     summary = summarize(log)
     assert summary["tail_N"] == pytest.approx(np.abs(mapped).mean(), rel=0.05)
-    assert summary["tail_N"] == pytest.approx(0.8, abs=0.1)  # the scenario's friction is set for the paper's 0.8 N
+    # The scenario's friction is set for the paper's 0.8 N.
+    assert summary["tail_N"] == pytest.approx(FIVE_LINK["parasitic_tail_none_N"].value, abs=0.1)
     assert {"peak_N", "tail_N", "ringing_N"} <= set(summary) and "force_error_N" not in summary
 
 
 def test_friction_compensation_lowers_the_tail(scenario, none_with_friction):
-    compensated = summarize(run(scenario, pf.CASES["dynamics+coulomb"]))
+    compensated = summarize(run(scenario, pf.case_overrides("dynamics+coulomb")))
     assert compensated["tail_N"] < 0.5 * summarize(none_with_friction)["tail_N"]
 
 
