@@ -4,17 +4,29 @@ Timings on a shared machine are noisy; every figure is a median over repetitions
 """
 
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from hapticsim.diagrams.control.config import ControllerConfig
+from hapticsim.diagrams.devices.delta.calibration import calibrate_delta_by_model
+from hapticsim.diagrams.devices.delta.grid import DEFAULT_SPACING_M
+from hapticsim.diagrams.devices.delta.inspection import home_position
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.five_link.controller import DESIRED_FORCE, make_five_link_controller
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.diagrams.studies.calibration.procedure import (
+    ProcedureSettings,
+    VertexCalibrator,
+    calibrate_by_procedure,
+)
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 
 def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
@@ -61,10 +73,6 @@ def realtime_factor(scenario_name: str, repetitions: int = 3, duration: float = 
 
 def grid_lookup_us(lookups: int = 20000) -> dict:
     """Wall time of one GridInterpolator lookup (fast path) on the delta device's 20 mm model-calibrated grid."""
-    from hapticsim.diagrams.devices.delta.grid import DEFAULT_SPACING_M
-    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.studies.calibration.model_method import calibrate_delta_by_model
-    from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
     grid = calibrate_delta_by_model(load_delta_parameters(), DEFAULT_SPACING_M)
     interpolator = GridInterpolator(grid.origin_m, grid.spacing_m, grid.torques_Nm, grid.valid)
@@ -87,16 +95,7 @@ def calibration_vertices_per_s(workers: int = 2, vertices: int = 8) -> dict:
     with_workers: a whole calibration of `vertices` vertices near home through `workers` processes, as a
     user runs it, start-up of the workers included.
     """
-    import tempfile
-    from pathlib import Path
 
-    from hapticsim.diagrams.devices.delta.inspection import home_position
-    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.studies.calibration.procedure import (
-        ProcedureSettings,
-        VertexCalibrator,
-        calibrate_by_procedure,
-    )
 
     params, settings = load_delta_parameters(), ProcedureSettings()
     home = home_position(params)

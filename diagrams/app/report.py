@@ -7,24 +7,18 @@ numbers.
 """
 
 import html
-import time
 from pathlib import Path
 
+from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.common.files import write_atomically, write_json
 from hapticsim.diagrams.common.reference import DELTA, DELTA_TITLE, FIVE_LINK, FIVE_LINK_TITLE
-
-
-class Progress:
-    """One line per step on stderr, with the elapsed time, so a long run shows where it is."""
-
-    def __init__(self, stream=None):
-        import sys
-
-        self._stream = stream or sys.stderr
-        self._start = time.monotonic()
-
-    def __call__(self, message: str) -> None:
-        print(f"[{time.monotonic() - self._start:6.1f} s] {message}", file=self._stream, flush=True)
+from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
+from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.studies.evaluation import gravity_compensation
+from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
+from hapticsim.diagrams.studies.evaluation.five_link import REPORT_NOTES, EvaluationSettings, evaluate_five_link
+from hapticsim.diagrams.studies.evaluation.grid_study import grid_study, plot_grid_study
+from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
 
 
 def _fmt(value, digits=3):
@@ -188,10 +182,6 @@ five-link</code>, <code>hapticsim params delta</code>); all of them are in <code
 
 def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None) -> Path:
     """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html."""
-    from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
-    from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
-    from hapticsim.diagrams.studies.evaluation.five_link import REPORT_NOTES, EvaluationSettings, evaluate_five_link
-    from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
 
     settings = settings or EvaluationSettings()
     progress = progress or Progress()
@@ -209,9 +199,6 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
                      "Delta: z force and maximum motor torque, none against passive (Fig. 6)":
                          str(out / "delta_passive.png")}
 
-    from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
-    from hapticsim.diagrams.studies.evaluation import gravity_compensation
-    from hapticsim.diagrams.studies.evaluation.grid_study import grid_study, plot_grid_study
 
     progress("grid-spacing study, delta and five-link ...")
     # The delta study from 10 mm: 5 mm alone takes most of a minute and is far under the threshold.

@@ -14,7 +14,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario, with_backend
+from hapticsim.diagrams.scenarios.overrides import with_backend
+from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
 from hapticsim.diagrams.simulation.run import simulate, summarize
 from hapticsim.diagrams.test_beds import ForceClamp, Free, LinearStage, OperatorHand, TestBed, TestBedBase
 from hapticsim.diagrams.test_beds.linear_stage import stage_metrics

@@ -1,0 +1,106 @@
+"""Subcommands about calibration grids: calibrate, grid info|query, grid-study."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from hapticsim.diagrams.app.cli_support import emit, vector_flag
+from hapticsim.diagrams.app.progress import Progress
+from hapticsim.diagrams.common.grid_file import load_grid
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings, calibrate_by_procedure
+from hapticsim.diagrams.studies.evaluation.grid_study import default_spacings, grid_study, plot_grid_study
+from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
+
+
+def cmd_calibrate(args) -> int:
+    if not args.spacing > 0:
+        raise ValueError(f"--spacing must be positive (got {args.spacing} m)")
+    if args.workers < 1:
+        raise ValueError(f"--workers must be at least 1 (got {args.workers})")
+    device = get_device(args.device)
+    if args.passive == "on" and not device.has_passive_compensation:
+        raise ValueError(f"--passive on is a counterweight mechanism, and the {device.name} device has none")
+    params = device.load_parameters(args.params)
+    out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
+    progress = Progress()
+    if args.method == "model":
+        if args.resume or args.workers != 1 or args.passive == "on":
+            raise ValueError("--resume, --workers and --passive are options of --method procedure")
+        progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
+        grid = device.model_calibration(params, args.spacing)
+        grid.save(out)
+    else:
+        grid = _calibrate_by_procedure(args, params, out, progress)
+    progress(f"{grid.valid_count} valid vertices of {int(np.prod(grid.shape))}; wrote {out}")
+    return emit(_grid_info(grid) | {"file": str(out)}, None)
+
+
+def _calibrate_by_procedure(args, params, out, progress):
+    settings = ProcedureSettings(move_s=args.move_s, hold_s=args.hold_s, average_s=args.average_s)
+    progress(f"procedure calibration of the {args.device} device at {1000 * args.spacing:g} mm "
+             f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {args.workers} worker(s)) ...")
+    bar = None
+
+    def advance(done, total):
+        nonlocal bar
+        if bar is None:  # opened at the first report, so that a resumed run's rate counts this run only
+            bar = tqdm(total=total, initial=done, unit="vertex", desc="calibrate", file=sys.stderr, smoothing=0.05,
+                       dynamic_ncols=True)
+        bar.update(done - bar.n)
+
+    try:
+        return calibrate_by_procedure(args.device, params, args.spacing, out, settings=settings,
+                                      passive=args.passive == "on", resume=args.resume, workers=args.workers,
+                                      progress=advance)
+    except KeyboardInterrupt:
+        print(f"\nhapticsim: interrupted; the finished vertices are saved in {out}: rerun with --resume to "
+              "continue", file=sys.stderr)
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _grid_info(grid) -> dict:
+    return {"device": grid.device, "origin_m": grid.origin_m.tolist(), "spacing_m": grid.spacing_m,
+            "shape": list(grid.shape), "valid_count": grid.valid_count, "method": grid.method,
+            "fingerprint": grid.fingerprint, "complete": bool(grid.done.all()), "settings": grid.settings}
+
+
+def cmd_grid(args) -> int:
+    grid = load_grid(args.file)
+    if args.action == "info":
+        info = _grid_info(grid)
+        if args.json:
+            return emit(info, None)
+        print("\n".join(f"{key:12s} {value}" for key, value in info.items()))
+        return 0
+    if args.p is None:
+        raise ValueError("grid query needs --p X,Y,Z")
+    p = vector_flag(args.p, 3, "--p")
+    result = GridInterpolator(grid.origin_m, grid.spacing_m, grid.forces_N, grid.valid, policy="none").lookup(p)
+    if result.value is None:
+        raise ValueError(f"p = {p.tolist()} m is outside the grid or in a cell without a valid vertex")
+    answer = {"force_N": result.value.tolist(), "weights": result.weights.tolist(),
+              "valid_vertices": [v.tolist() for v, ok in zip(result.vertices, result.valid) if ok]}
+    if args.json:
+        return emit(answer, None)
+    print(f"force (N)        {answer['force_N']}")
+    print(f"valid corners    {len(answer['valid_vertices'])} of 8")
+    return 0
+
+
+def cmd_grid_study(args) -> int:
+    params = get_device(args.device).load_parameters(args.params)
+    spacings = default_spacings(args.device) if args.spacings is None else tuple(
+        vector_flag(args.spacings, len(args.spacings.split(",")), "--spacings"))
+    if min(spacings) <= 0:
+        raise ValueError(f"--spacings must be positive (got {list(spacings)})")
+    result = grid_study(params, spacings, progress=Progress(), device=args.device)
+    figure = Path(args.out or "out/grid-study") / "grid_study.png"
+    plot_grid_study(result, figure)
+    result["figure"] = str(figure)
+    return emit(result, args.json)

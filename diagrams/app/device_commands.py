@@ -1,0 +1,55 @@
+"""Subcommands about one device or one run: inspect, params, view, simulate."""
+
+import json
+import sys
+
+from pydrake.geometry import Meshcat
+
+from hapticsim.diagrams.app.cli_support import vector_flag
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.simulation.outputs import save_run
+from hapticsim.diagrams.simulation.run import simulate
+
+
+def cmd_inspect(args) -> int:
+    device = get_device(args.device)
+    params = device.load_parameters(args.params)
+    given = {"q": args.q, "p": args.p}
+    option = device.inspection_option
+    if any(value is not None for name, value in given.items() if name != option):
+        raise ValueError(f"the {device.name} device is inspected at {device.inspection_usage}")
+    at = vector_flag(given[option], 3, f"--{option}") if given[option] is not None else None
+    report = device.inspect(params, at, passive=args.passive == "on", allow_unreachable=args.json)
+    print(json.dumps(report, indent=2) if args.json else device.format_inspection(report))
+    return 0
+
+
+def cmd_params(args) -> int:
+    sys.stdout.write(get_device(args.device).default_parameters_text())
+    return 0
+
+
+def cmd_view(args) -> int:
+    device = get_device(args.device)
+    device.view(device.load_parameters(args.params), duration=args.duration)
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    name, scenario = load_scenario(args.scenario)
+    scenario = with_backend(apply_overrides(scenario, args.set or []), args.backend)
+    if args.duration is not None and not args.duration > 0:
+        raise ValueError(f"--duration must be positive (got {args.duration})")
+    meshcat = None
+    if args.meshcat:
+        meshcat = Meshcat()
+        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    duration = args.duration or scenario.duration
+    print(f"simulating {name} for {duration:g} s ...", file=sys.stderr, flush=True)
+    log = simulate(name, scenario, duration=duration, meshcat=meshcat)
+    out = args.out or f"out/{name}"
+    summary = save_run(log, out, args.json)
+    print(json.dumps(summary, indent=2))
+    return 0

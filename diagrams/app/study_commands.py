@@ -1,0 +1,83 @@
+"""Subcommands that run studies: optimize-passive, bench, evaluate, experiment, report."""
+
+import sys
+from pathlib import Path
+
+from hapticsim.diagrams.app.bench import run_bench
+from hapticsim.diagrams.app.cli_support import emit
+from hapticsim.diagrams.app.progress import Progress
+from hapticsim.diagrams.app.report import build_report
+from hapticsim.diagrams.common.grid_file import load_grid
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.studies.evaluation import gravity_compensation as experiments
+from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
+from hapticsim.diagrams.studies.evaluation.five_link import EvaluationSettings, evaluate_five_link
+from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
+
+
+def cmd_optimize_passive(args) -> int:
+    progress = Progress()
+    device = get_device(args.device)
+    params = device.load_parameters(args.params)
+    out = Path(args.out or f"out/optimize-passive-{args.device}")
+    # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
+    # counterbalance masses.
+    if device.has_passive_compensation:
+        result, _ = passive.optimize_delta_with_figures(
+            params, out / "pareto.png", out / "passive_comparison.png",
+            vary=passive.VARY_LEVER if args.vary_lever else passive.VARY_F_N, random_seed=args.seed, progress=progress)
+        result["figures"] = {"Pareto front (Fig. 5)": str(out / "pareto.png"),
+                             "z force and maximum motor torque, none against passive (Fig. 6)":
+                                 str(out / "passive_comparison.png")}
+    else:
+        progress("NSGA-II over the counterbalances M_BC, M_BD ...")
+        result = passive.optimize_five_link_counterbalances(params, random_seed=args.seed)
+        result["figures"] = {"Pareto front": str(out / "pareto.png")}
+        passive.plot_pareto(result, out / "pareto.png")
+    progress(f"reduction of the global maximum torque: {result['reduction_percent']:.2f} %")
+    return emit(result, args.json)
+
+
+def cmd_bench(args) -> int:
+    result = run_bench(progress=lambda line: print(line, file=sys.stderr, flush=True))
+    return emit(result, args.json)
+
+
+def cmd_evaluate(args) -> int:
+    get_device(args.device).load_parameters(args.params)  # refuse a bad file before any work
+    settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
+    result = evaluate_five_link(args.params, settings, out_dir=args.out or "out/evaluate", progress=Progress())
+    return emit(result, args.json)
+
+
+def cmd_experiment(args) -> int:
+    if args.name in ("gravity-compensation", "force-display"):
+        return _delta_experiment(args)
+    if args.grid or args.workers is not None:
+        raise ValueError("--grid and --workers are options of the delta experiments")
+    settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
+    result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
+                                 progress=Progress())
+    return emit(result, args.json)
+
+
+def _delta_experiment(args) -> int:
+    settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
+    if args.workers is not None:
+        if args.workers < 1:
+            raise ValueError(f"--workers must be at least 1 (got {args.workers})")
+        settings.workers = args.workers
+    if args.grid:
+        load_grid(args.grid, device="delta")  # a clear error now rather than after the calibrations
+    run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
+           else experiments.force_display_experiment)
+    result = run(args.out or f"out/{args.name}", settings, grid=args.grid, progress=Progress())
+    return emit(result, args.json)
+
+
+def cmd_report(args) -> int:
+    settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
+    delta_settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
+    page = build_report(args.out, settings, experiment_settings=delta_settings)
+    print(f"report: {page}")
+    return 0
