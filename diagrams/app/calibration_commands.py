@@ -96,7 +96,7 @@ def cmd_grid(args) -> int:
 def cmd_grid_study(args) -> int:
     params = get_device(args.device).load_parameters(args.params)
     spacings = default_spacings(args.device) if args.spacings is None else tuple(
-        vector_flag(args.spacings, len(args.spacings.split(",")), "--spacings"))
+        float(s) for s in vector_flag(args.spacings, len(args.spacings.split(",")), "--spacings"))
     if min(spacings) <= 0:
         raise ValueError(f"--spacings must be positive (got {list(spacings)})")
     result = grid_study(params, spacings, progress=Progress(), device=args.device)

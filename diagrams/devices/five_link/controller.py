@@ -1,4 +1,4 @@
-"""The five-link device's force-control diagram: the generic chain (diagrams/controller.py) with
+"""The five-link device's force-control diagram: the generic chain (diagrams/control/force_controller.py) with
 T = J(theta)^T and the five-link model's N, M and C theta_dot."""
 
 from pydrake.systems.framework import Diagram

@@ -86,3 +86,8 @@ def test_cli_runs_the_five_link_study(tmp_path):
     assert study["device"] == "five-link" and study["spacing_m"] == [0.04, 0.05]
     assert study["chosen_spacing_m"] == 0.04  # 0.093 N at 40 mm, 0.113 N at 50 mm
     assert (tmp_path / "grid_study.png").is_file()
+
+
+def test_a_bad_spacing_is_named_in_plain_numbers():
+    result = run_cli("grid-study", "five-link", "--spacings", "0")
+    assert result.returncode == 2 and "(got [0.0])" in result.stderr and "np.float64" not in result.stderr
