@@ -11,14 +11,17 @@ from pydrake.common.yaml import yaml_load_typed
 from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.yaml_files import check_against_schema, read_yaml_mapping, schema_field_names
 
-# Every device's parameter schema by the device's name, so that a file written for one device and given
-# to another is named as what it is rather than refused key by key. Filled by each device's parameters
-# module as it is imported.
+# The registered devices' parameter schemas by device name, so that a file written for one device and
+# given to another is named as what it is rather than refused key by key. Kept by the device registry.
 _SCHEMAS: dict[str, type] = {}
 
 
 def register_parameter_schema(device: str, schema) -> None:
     _SCHEMAS[device] = schema
+
+
+def unregister_parameter_schema(device: str) -> None:
+    _SCHEMAS.pop(device, None)
 
 
 def load_parameters(schema, defaults_text: str, path: str | Path | None = None):

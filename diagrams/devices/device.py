@@ -57,6 +57,9 @@ class Device(ABC):
     grid_study_spacings_m: tuple[float, ...]  # m, the grid spacings `hapticsim grid-study` tries by default
     # Whether the device can be fitted with a counterweight mechanism (passive gravity compensation).
     has_passive_compensation: bool = False
+    # The dataclass of its parameter files, if it has them: with it, a file written for another device is
+    # refused as that device's file rather than key by key.
+    parameters_schema: type | None = None
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}>"

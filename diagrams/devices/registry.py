@@ -3,6 +3,7 @@
 Adding a device is a package with a Device subclass and one register_device line below.
 """
 
+from hapticsim.diagrams.common.parameter_files import register_parameter_schema, unregister_parameter_schema
 from hapticsim.diagrams.devices.delta.device import DeltaDevice
 from hapticsim.diagrams.devices.device import Device
 from hapticsim.diagrams.devices.five_link.device import FiveLinkDevice
@@ -22,6 +23,8 @@ def register_device(device: Device | type[Device]) -> Device:
     if device.name in _DEVICES:
         raise ValueError(f"a device named {device.name!r} is already registered")
     _DEVICES[device.name] = device
+    if device.parameters_schema is not None:
+        register_parameter_schema(device.name, device.parameters_schema)
     return device
 
 
@@ -29,6 +32,7 @@ def unregister_device(name: str) -> None:
     """Removes a registered device (for a device a test registers for its own use)."""
     get_device(name)
     del _DEVICES[name]
+    unregister_parameter_schema(name)
 
 
 def device_names() -> tuple[str, ...]:

@@ -57,6 +57,7 @@ class DeltaDevice(Device):
 
     name = "delta"
     num_motors = 4
+    parameters_schema = DeltaParameters
     hold_scenario = "delta-hold"
     grid_study_spacings_m = DEFAULT_SPACINGS_M
     has_passive_compensation = True

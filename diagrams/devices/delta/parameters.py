@@ -59,7 +59,7 @@ from pathlib import Path
 import numpy as np
 
 from hapticsim.diagrams.common.errors import InputFileError
-from hapticsim.diagrams.common.parameter_files import load_parameters, register_parameter_schema
+from hapticsim.diagrams.common.parameter_files import load_parameters
 
 _NAN = math.nan
 
@@ -183,8 +183,6 @@ class DeltaParameters:
             fail("beta_minus_alpha_limits", f"must lie strictly inside (0, pi), where the parallelogram is not folded (got [{lo}, {hi}])")
         return self
 
-
-register_parameter_schema("delta", DeltaParameters)
 
 DEFAULT_PARAMETERS_RESOURCE = "default_parameters.yaml"
 

@@ -60,6 +60,7 @@ class FiveLinkDevice(Device):
 
     name = "five-link"
     num_motors = 3
+    parameters_schema = FiveLinkParameters
     hold_scenario = "five-link-hold"
     grid_study_spacings_m = FIVE_LINK_DEFAULT_SPACINGS_M
     inspection_option = "q"
