@@ -29,7 +29,7 @@ def _cycles(graph) -> list[list[str]]:
 
 
 def test_the_package_has_no_import_cycle():
-    graph = grimp.build_graph("hapticsim")
+    graph = grimp.build_graph("hapticsim", cache_dir=None)  # read afresh, write nothing
     assert len(graph.modules) > 50  # the whole package was read
     cycles = _cycles(graph)
     assert not cycles, "import cycles:\n" + "\n".join(" -> ".join(cycle) for cycle in cycles)
