@@ -72,7 +72,7 @@ def delta_passive_rows(result: dict) -> list[tuple[str, str, str, str]]:
     return [
         ("Reduction of the global maximum motor torque",
          f"{paper['passive_torque_reduction_percent']} at f_n = {paper['passive_f_n_N']} (simulation)",
-         f"-{result['reduction_percent']:.2f} % at f_n = {chosen['f_n_N']:.2f} N",
+         f"{result['reduction_percent']:+.2f} % at f_n = {chosen['f_n_N']:.2f} N",
          "NSGA-II (pymoo) over f_n, objectives: max |M_a| over the 20 mm grid and |f_n|; chosen: least torque"),
         ("Maximum motor torque, none / passive", "not printed",
          f"{result['max_torque_none_Nm']:.3f} / {result['max_torque_passive_Nm']:.3f} N*m",

@@ -34,7 +34,7 @@ def cmd_optimize_passive(args) -> int:
         result = passive.optimize_five_link_counterbalances(params, random_seed=args.seed)
         result["figures"] = {"Pareto front": str(out / "pareto.png")}
         passive.plot_pareto(result, out / "pareto.png")
-    progress(f"reduction of the global maximum torque: {result['reduction_percent']:.2f} %")
+    progress(f"change of the global maximum torque: {result['reduction_percent']:+.2f} %")
     return emit(result, args.json)
 
 

@@ -96,8 +96,11 @@ def _nsga2(n_var, xl, xu, objectives, population, generations, random_seed):
 
 
 def _reduction(none, passive) -> float:
-    """Per cent by which the passive maximum is below the uncompensated one (positive = lower)."""
-    return 100.0 * (none - passive) / none
+    """Relative change of the maximum from none to passive, per cent: negative is a reduction.
+
+    The delta paper's convention ("-79.98 %"), the one of every *_reduction_percent in the project.
+    """
+    return 100.0 * (passive - none) / none
 
 
 def default_f_max(params: DeltaParameters) -> float:
@@ -123,7 +126,7 @@ def optimize(
     COUNTERWEIGHT_BOUNDS_KG, objectives max torque and m_cw). See the module docstring. Returns
     {"pareto": [{"f_n_N", "counterweight_kg", "leverage", "reflected_mass_kg", "max_torque_Nm"}, ...] by f_n,
     "chosen": the entry of least max torque, "max_torque_none_Nm", "max_torque_passive_Nm" (the chosen design,
-    evaluated directly), "reduction_percent" = 100 (none - passive) / none, and the settings}.
+    evaluated directly), "reduction_percent" = 100 (passive - none) / none (negative: a reduction), and the settings}.
     """
     vary = tuple(vary)
     if vary not in (VARY_F_N, VARY_LEVER):
@@ -304,7 +307,7 @@ def plot_pareto(result: dict, path) -> None:
     ax.set_xlabel(label)
     ax.set_ylabel("global maximum joint torque (N*m)")
     ax.set_title(f"{result.get('device', '')}: {result['max_torque_none_Nm']:.3f} -> "
-                 f"{result['max_torque_passive_Nm']:.3f} N*m ({-result['reduction_percent']:+.2f} %)")
+                 f"{result['max_torque_passive_Nm']:.3f} N*m ({result['reduction_percent']:+.2f} %)")
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()

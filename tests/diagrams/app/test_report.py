@@ -39,7 +39,7 @@ def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
     data = json.loads((report_dir / "report.json").read_text())
     evaluation, parasitic = data["evaluation"], data["parasitic_force"]
     delta = data["delta_passive"]
-    assert 0 < delta["reduction_percent"] < 100 and delta["max_torque_passive_Nm"] < delta["max_torque_none_Nm"]
+    assert -100 < delta["reduction_percent"] < 0 and delta["max_torque_passive_Nm"] < delta["max_torque_none_Nm"]
     assert {"workspace_m", "workspace_volume_m3", "max_continuous_force_N", "max_manipulability_force_N",
             "bandwidth_Hz", "force_resolution_N"} <= set(evaluation)
     directions = {"+x", "-x", "+y", "-y", "+z", "-z"}

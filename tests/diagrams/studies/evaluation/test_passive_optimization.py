@@ -65,7 +65,9 @@ def test_reported_numbers_are_consistent(params, grid, result):
     assert result["max_torque_none_Nm"] == pytest.approx(global_max_torque(params, grid, 0.0))
     assert result["max_torque_passive_Nm"] == pytest.approx(global_max_torque(params, grid, chosen["f_n_N"]))
     none, passive = result["max_torque_none_Nm"], result["max_torque_passive_Nm"]
-    assert result["reduction_percent"] == pytest.approx(100 * (none - passive) / none)
+    # The delta paper's sign: a reduction is a negative relative change.
+    assert result["reduction_percent"] == pytest.approx(100 * (passive - none) / none)
+    assert result["reduction_percent"] < 0
     assert chosen["counterweight_kg"] == pytest.approx(chosen["leverage"] * chosen["f_n_N"] / params.g)
 
 
@@ -109,7 +111,8 @@ def test_five_link_counterbalances_lower_the_gravity_torque(five_link_params):
         po.counterbalanced_parameters(five_link_params, chosen["M_BC_kg"], chosen["M_BD_kg"]), thetas)
     assert chosen["max_torque_Nm"] == pytest.approx(direct, rel=1e-9)
     none, passive = out["max_torque_none_Nm"], out["max_torque_passive_Nm"]
-    assert out["reduction_percent"] == pytest.approx(100 * (none - passive) / none)
+    assert out["reduction_percent"] == pytest.approx(100 * (passive - none) / none)
+    assert out["reduction_percent"] < 0
     masses = np.array([e["counterbalance_kg"] for e in out["pareto"]])
     assert np.all(np.diff(masses) >= 0)
 
@@ -124,6 +127,7 @@ def test_optimize_passive_cli_writes_the_documented_json_and_figures(tmp_path):
     assert {"pareto", "chosen", "max_torque_none_Nm", "max_torque_passive_Nm", "reduction_percent"} <= set(data)
     assert data["max_torque_passive_Nm"] < data["max_torque_none_Nm"]
     assert data["reduction_percent"] == pytest.approx(
-        100 * (1 - data["max_torque_passive_Nm"] / data["max_torque_none_Nm"]))
+        100 * (data["max_torque_passive_Nm"] / data["max_torque_none_Nm"] - 1))
+    assert data["reduction_percent"] < 0
     for figure in data["figures"].values():
         assert (tmp_path / figure.split("/")[-1]).read_bytes()[:4] == b"\x89PNG"
