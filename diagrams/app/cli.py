@@ -8,6 +8,7 @@ which the library refuses input (InputFileError for a file), becomes one line on
 import argparse
 import importlib.metadata
 import os
+import re
 import sys
 
 from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid, cmd_grid_study
@@ -22,9 +23,48 @@ from hapticsim.diagrams.app.study_commands import (
 from hapticsim.diagrams.common.reference import DELTA
 from hapticsim.diagrams.devices import DEVICES
 
+# A value that starts like a negative number: -0.2,0.6,-0.1 (a vector flag), -5, -.5, -1e6, -inf.
+_NEGATIVE_VALUE = re.compile(r"-(\.?\d|inf|nan)", re.IGNORECASE)
+
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage mistake is one line, like every other user error."""
+    """argparse, but a usage mistake is one line, like every other user error, and a flag's value may be negative.
+
+    argparse takes `--q -0.2,0.6,-0.1` for two options (it knows only plain numbers such as -0.2 as values), so
+    an option that takes one value and is followed by what starts like a negative number is given it as
+    `--q=-0.2,0.6,-0.1`, the spelling argparse always reads as one value. No option of ours looks like a number.
+    """
+
+    def __init__(self, *args, **kwargs):
+        self._one_value_options, self._long_options = set(), set()  # before --help is added
+        super().__init__(*args, **kwargs)
+
+    def add_argument(self, *args, **kwargs):
+        action = super().add_argument(*args, **kwargs)
+        self._long_options.update(o for o in action.option_strings if o.startswith("--"))
+        if action.option_strings and action.nargs is None:
+            self._one_value_options.update(action.option_strings)
+        return action
+
+    def parse_known_args(self, args=None, namespace=None):
+        args = list(sys.argv[1:] if args is None else args)
+        joined = []
+        for i, arg in enumerate(args):
+            if arg == "--":
+                return super().parse_known_args(joined + args[i:], namespace)
+            if joined and joined[-1] is not None and self._takes_one_value(joined[-1]) and _NEGATIVE_VALUE.match(arg):
+                joined[-1] = f"{joined[-1]}={arg}"
+                joined.append(None)  # this value is taken: the next one is not joined to it
+                continue
+            joined.append(arg)
+        return super().parse_known_args([a for a in joined if a is not None], namespace)
+
+    def _takes_one_value(self, arg: str) -> bool:
+        """arg names an option of this parser that takes one value (a unique prefix of a long one counts)."""
+        if arg in self._one_value_options:
+            return True
+        prefixed = [o for o in self._long_options if o.startswith(arg)] if self.allow_abbrev and arg.startswith("--") else []
+        return len(prefixed) == 1 and prefixed[0] in self._one_value_options
 
     def error(self, message):
         raise ValueError(message)
