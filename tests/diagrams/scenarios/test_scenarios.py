@@ -160,6 +160,17 @@ def test_simulate_cli_names_the_key_of_a_bad_override(assignment, named):
     assert result.stderr.strip().count("\n") == 0
 
 
+def test_simulate_cli_takes_an_exponent_in_a_list_override(tmp_path):
+    # YAML 1.1 reads a bare 1e6 as a string; the override is typed by the Scenario's float field instead.
+    _, scenario = load_scenario("five-link-hold")
+    assert apply_overrides(scenario, ["desired_force=[0,0,-1e6]"]).desired_force == [0.0, 0.0, -1e6]
+    result = run_cli("simulate", "five-link-hold", "--duration", "0.05", "--out", tmp_path,
+                     "--set", "desired_force=[0,0,-1e6]")
+    assert result.returncode == 0, result.stderr
+    log = np.load(tmp_path / "five-link-hold.npz")
+    assert log["desired_force"][-1].tolist() == [0.0, 0.0, -1e6]
+
+
 def test_the_delta_test_bed_scenarios_load_and_summarize():
     from hapticsim.diagrams.simulation.run import simulate, summarize
     from hapticsim.diagrams.test_beds import OperatorHand
