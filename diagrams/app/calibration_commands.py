@@ -98,7 +98,7 @@ def cmd_grid_study(args) -> int:
     spacings = default_spacings(args.device) if args.spacings is None else tuple(
         vector_flag(args.spacings, len(args.spacings.split(",")), "--spacings"))
     if min(spacings) <= 0:
-        raise ValueError(f"--spacings must be positive (got {list(spacings)})")
+        raise ValueError(f"--spacings must be positive (got {[float(s) for s in spacings]})")
     result = grid_study(params, spacings, progress=Progress(), device=args.device)
     figure = Path(args.out or "out/grid-study") / "grid_study.png"
     plot_grid_study(result, figure)

@@ -15,6 +15,7 @@ import numpy as np
 from hapticsim.diagrams.common.reference import DELTA
 from hapticsim.diagrams.devices.delta import kinematics
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
+from hapticsim.diagrams.devices.model_calibration import check_vertex_count
 
 DEFAULT_SPACING_M = DELTA["grid_spacing_m"].value  # m, the paper's grid (Section 4.2)
 DEFAULT_SINGULARITY_MARGIN = 0.05
@@ -76,7 +77,9 @@ def workspace_grid(
         lo, hi = np.maximum(lo, centre - reach), np.minimum(hi, centre + reach)
     if np.any(lo > hi):
         return WorkspaceGrid(float(spacing), origin, np.zeros((0, 3), int), np.zeros((0, 3)), np.zeros((0, 2, 3)), singularity_margin)
-    axes = [np.arange(np.ceil((lo[k] - origin[k]) / spacing), np.floor((hi[k] - origin[k]) / spacing) + 1) for k in range(3)]
+    first, last = np.ceil((lo - origin) / spacing), np.floor((hi - origin) / spacing)
+    check_vertex_count(np.maximum(last - first + 1, 0), spacing)
+    axes = [np.arange(first[k], last[k] + 1) for k in range(3)]
     index = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     points = origin + spacing * index
     ok, q = reachable_mask(params, points, singularity_margin)
