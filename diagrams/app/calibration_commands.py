@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from hapticsim.diagrams.app.cli_support import emit, vector_flag
+from hapticsim.diagrams.app.cli_support import emit, refuse_given, vector_flag
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.common.grid_file import load_grid
 from hapticsim.diagrams.devices import get_device
@@ -14,21 +14,24 @@ from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings, 
 from hapticsim.diagrams.studies.evaluation.grid_study import default_spacings, grid_study, plot_grid_study
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
+# The options that only the procedure calibration reads.
+_PROCEDURE_OPTIONS = ("resume", "workers", "passive", "move_s", "hold_s", "average_s")
+
 
 def cmd_calibrate(args) -> int:
     if not args.spacing > 0:
         raise ValueError(f"--spacing must be positive (got {args.spacing} m)")
-    if args.workers < 1:
-        raise ValueError(f"--workers must be at least 1 (got {args.workers})")
     device = get_device(args.device)
-    if args.passive == "on" and not device.has_passive_compensation:
-        raise ValueError(f"--passive on is a counterweight mechanism, and the {device.name} device has none")
+    if not device.has_passive_compensation:
+        refuse_given(args, ["passive"], f"a device with a counterweight mechanism; the {device.name} device has none")
+    if args.method == "model":
+        refuse_given(args, _PROCEDURE_OPTIONS, "--method procedure")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be at least 1 (got {args.workers})")
     params = device.load_parameters(args.params)
     out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
     progress = Progress()
     if args.method == "model":
-        if args.resume or args.workers != 1 or args.passive == "on":
-            raise ValueError("--resume, --workers and --passive are options of --method procedure")
         progress(f"model calibration of the {args.device} device at {1000 * args.spacing:g} mm ...")
         grid = device.model_calibration(params, args.spacing)
         grid.save(out)
@@ -39,9 +42,11 @@ def cmd_calibrate(args) -> int:
 
 
 def _calibrate_by_procedure(args, params, out, progress):
-    settings = ProcedureSettings(move_s=args.move_s, hold_s=args.hold_s, average_s=args.average_s)
+    times = {name: getattr(args, name) for name in ("move_s", "hold_s", "average_s") if getattr(args, name) is not None}
+    settings = ProcedureSettings(**times)
+    workers = args.workers or 1
     progress(f"procedure calibration of the {args.device} device at {1000 * args.spacing:g} mm "
-             f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {args.workers} worker(s)) ...")
+             f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {workers} worker(s)) ...")
     bar = None
 
     def advance(done, total):
@@ -53,7 +58,7 @@ def _calibrate_by_procedure(args, params, out, progress):
 
     try:
         return calibrate_by_procedure(args.device, params, args.spacing, out, settings=settings,
-                                      passive=args.passive == "on", resume=args.resume, workers=args.workers,
+                                      passive=args.passive == "on", resume=args.resume, workers=workers,
                                       progress=advance)
     except KeyboardInterrupt:
         print(f"\nhapticsim: interrupted; the finished vertices are saved in {out}: rerun with --resume to "
@@ -73,6 +78,7 @@ def _grid_info(grid) -> dict:
 def cmd_grid(args) -> int:
     grid = load_grid(args.file)
     if args.action == "info":
+        refuse_given(args, ["p"], "grid query")
         info = _grid_info(grid)
         if args.json:
             return emit(info, None)

@@ -79,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("device", choices=DEVICES)
     inspect.add_argument("--q", help="five-link: joint angles theta1,theta2,theta3 in rad (default: mid-range)")
     inspect.add_argument("--p", help="delta: platform position X,Y,Z in m (default: home)")
-    inspect.add_argument("--passive", choices=("on", "off"), default="off",
+    inspect.add_argument("--passive", choices=("on", "off"),
                          help="delta: with the counterweight mechanism's constant upward force (default off)")
     inspect.add_argument("--params", help="YAML parameter file overriding the defaults")
     inspect.add_argument("--json", action="store_true", help="print one JSON object")
@@ -152,14 +152,15 @@ def build_parser() -> argparse.ArgumentParser:
                            "each vertex, hold it and record the motor torques (default: model)")
     calibrate.add_argument("--params", help="YAML parameter file overriding the defaults")
     calibrate.add_argument("--out", help="grid file to write (default: out/DEVICE-grid-Dmm.npz)")
-    calibrate.add_argument("--passive", choices=("on", "off"), default="off",
+    calibrate.add_argument("--passive", choices=("on", "off"),
                            help="procedure, delta: with the counterweight mechanism fitted (default off)")
     calibrate.add_argument("--resume", action="store_true",
                            help="procedure: continue the interrupted calibration in --out")
-    calibrate.add_argument("--workers", type=int, default=1, help="procedure: worker processes (default 1)")
-    calibrate.add_argument("--move-s", type=float, default=2.0, help="procedure: move to a vertex, s (default 2)")
-    calibrate.add_argument("--hold-s", type=float, default=1.0, help="procedure: hold at a vertex, s (default 1)")
-    calibrate.add_argument("--average-s", type=float, default=0.5,
+    # The procedure's options default to None, so that one given with --method model is refused.
+    calibrate.add_argument("--workers", type=int, help="procedure: worker processes (default 1)")
+    calibrate.add_argument("--move-s", type=float, help="procedure: move to a vertex, s (default 2)")
+    calibrate.add_argument("--hold-s", type=float, help="procedure: hold at a vertex, s (default 1)")
+    calibrate.add_argument("--average-s", type=float,
                            help="procedure: average the end of the hold over this long, s (default 0.5)")
     calibrate.set_defaults(run=cmd_calibrate)
 

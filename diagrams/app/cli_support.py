@@ -19,6 +19,23 @@ def vector_flag(text: str, count: int, name: str) -> np.ndarray:
     return values
 
 
+def refuse_given(args, names, applies_to: str) -> None:
+    """ValueError naming those of the options `names` (argparse dests) that were given: they would do nothing.
+
+    Such options default to None (store_true ones to False), so that giving one, whatever its value, is seen.
+    """
+    given = [f"--{name.replace('_', '-')}" for name in names if getattr(args, name) not in (None, False)]
+    if given:
+        raise ValueError(f"{', '.join(given)} {'applies' if len(given) == 1 else 'apply'} only to {applies_to}")
+
+
+def positive(value, name: str):
+    """value unless it is given and not a positive number (zero, negative or NaN): ValueError naming the flag."""
+    if value is not None and not value > 0:
+        raise ValueError(f"{name} must be positive (got {value})")
+    return value
+
+
 def emit(result: dict, json_path) -> int:
     """Prints a command's result as JSON and, if asked, writes it (atomically) to json_path."""
     if json_path:

@@ -5,7 +5,7 @@ import sys
 
 from pydrake.geometry import Meshcat
 
-from hapticsim.diagrams.app.cli_support import vector_flag
+from hapticsim.diagrams.app.cli_support import positive, refuse_given, vector_flag
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
 from hapticsim.diagrams.scenarios.scenario import load_scenario
@@ -20,6 +20,8 @@ def cmd_inspect(args) -> int:
     option = device.inspection_option
     if any(value is not None for name, value in given.items() if name != option):
         raise ValueError(f"the {device.name} device is inspected at {device.inspection_usage}")
+    if not device.has_passive_compensation:
+        refuse_given(args, ["passive"], f"a device with a counterweight mechanism; the {device.name} device has none")
     at = vector_flag(given[option], 3, f"--{option}") if given[option] is not None else None
     report = device.inspect(params, at, passive=args.passive == "on", allow_unreachable=args.json)
     print(json.dumps(report, indent=2) if args.json else device.format_inspection(report))
@@ -33,7 +35,7 @@ def cmd_params(args) -> int:
 
 def cmd_view(args) -> int:
     device = get_device(args.device)
-    device.view(device.load_parameters(args.params), duration=args.duration)
+    device.view(device.load_parameters(args.params), duration=positive(args.duration, "--duration"))
     return 0
 
 

@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 from hapticsim.diagrams.app.bench import run_bench
-from hapticsim.diagrams.app.cli_support import emit
+from hapticsim.diagrams.app.cli_support import emit, refuse_given
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
 from hapticsim.diagrams.common.grid_file import load_grid
@@ -16,8 +16,12 @@ from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_
 
 
 def cmd_optimize_passive(args) -> int:
-    progress = Progress()
+    if args.seed < 0:
+        raise ValueError(f"--seed must be a non-negative integer (got {args.seed})")
     device = get_device(args.device)
+    if not device.has_passive_compensation:
+        refuse_given(args, ["vary_lever"], f"a device with a counterweight mechanism; the {device.name} device has none")
+    progress = Progress()
     params = device.load_parameters(args.params)
     out = Path(args.out or f"out/optimize-passive-{args.device}")
     # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
@@ -53,8 +57,7 @@ def cmd_evaluate(args) -> int:
 def cmd_experiment(args) -> int:
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
-    if args.grid or args.workers is not None:
-        raise ValueError("--grid and --workers are options of the delta experiments")
+    refuse_given(args, ["grid", "workers"], "the delta experiments")
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
                                  progress=Progress())

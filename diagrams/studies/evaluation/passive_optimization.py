@@ -128,6 +128,7 @@ def optimize(
     "chosen": the entry of least max torque, "max_torque_none_Nm", "max_torque_passive_Nm" (the chosen design,
     evaluated directly), "reduction_percent" = 100 (passive - none) / none (negative: a reduction), and the settings}.
     """
+    random_seed = _check_int("random_seed", random_seed, 0)
     vary = tuple(vary)
     if vary not in (VARY_F_N, VARY_LEVER):
         raise ValueError(f"vary must be {VARY_F_N} or {VARY_LEVER}, got {vary}")
@@ -231,6 +232,7 @@ def optimize_five_link_counterbalances(
     "counterbalance_kg", "max_torque_Nm"}] by total mass, "chosen" (least max torque), "max_torque_none_Nm"
     (with params' own counterbalances), "max_torque_passive_Nm", "reduction_percent".
     """
+    random_seed = _check_int("random_seed", random_seed, 0)
     lo, hi = (float(v) for v in mass_bounds_kg)
     if not 0.0 <= lo < hi:
         raise ValueError(f"mass_bounds_kg must be [lower, upper] with 0 <= lower < upper, got {mass_bounds_kg}")

@@ -51,3 +51,30 @@ def test_a_negative_value_reaches_the_check_that_refuses_it(argv, named):
 def test_a_value_that_is_not_a_number_is_still_not_taken_for_one():
     result = run_cli("inspect", "five-link", "--q", "-x")
     assert result.returncode == 2 and "argument --q: expected one argument" in result.stderr
+
+
+@pytest.mark.parametrize("argv, message", [
+    (("optimize-passive", "five-link", "--vary-lever"), "--vary-lever applies only to a device with a counterweight"),
+    (("optimize-passive", "delta", "--seed", "-1"), "--seed must be a non-negative integer"),
+    (("inspect", "five-link", "--passive", "off"), "--passive applies only to a device with a counterweight"),
+    (("view", "five-link", "--duration=-3"), "--duration must be positive"),
+    (("view", "delta", "--duration", "0"), "--duration must be positive"),
+    (("calibrate", "five-link", "--move-s", "2"), "--move-s applies only to --method procedure"),
+    (("calibrate", "delta", "--workers", "1", "--hold-s", "1", "--average-s", "0.5"),
+     "--workers, --hold-s, --average-s apply only to --method procedure"),
+    (("calibrate", "delta", "--passive", "on"), "--passive applies only to --method procedure"),
+    (("calibrate", "five-link", "--method", "procedure", "--passive", "off"), "the five-link device has none"),
+    (("experiment", "parasitic-force", "--workers", "2"), "--workers applies only to the delta experiments"),
+])
+def test_a_flag_that_would_do_nothing_is_refused(argv, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # where the default outputs would go
+    result = run_cli(*argv)
+    assert result.returncode == 2, result.stdout
+    assert message in result.stderr and "Traceback" not in result.stderr
+    assert not any(tmp_path.iterdir())  # refused before any work
+
+
+def test_grid_info_refuses_a_position(five_link_grid):
+    result = run_cli("grid", "info", five_link_grid, "--p", "0,0.4,0")
+    assert result.returncode == 2 and "--p applies only to grid query" in result.stderr
+    assert run_cli("grid", "info", five_link_grid).returncode == 0

@@ -84,7 +84,7 @@ def test_grid_cli_info_and_query(tmp_path):
     exact = statics.gravity_balance(load_delta_parameters(), np.array(home)).F_e
     assert np.linalg.norm(np.subtract(answer["force_N"], exact)) < 0.05 * np.linalg.norm(exact)
     for flags, message in ((["--method", "procedure", "--workers", "0"], "workers"),
-                           (["--method", "model", "--resume"], "options of --method procedure"),
+                           (["--method", "model", "--resume"], "--resume applies only to --method procedure"),
                            (["--spacing", "-0.02"], "--spacing")):
         result = run_cli("calibrate", "delta", *flags, "--out", str(tmp_path / "x.npz"))
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
