@@ -40,16 +40,13 @@ def box_grid(low_m, high_m, spacing):
     return first * spacing, shape
 
 
-def full_cubes(valid: np.ndarray) -> np.ndarray:
-    """(n, 3) int, the lower corners of the cubes whose eight corners are all valid."""
-    v = valid
-    full = v[:-1, :-1, :-1] & v[1:, :-1, :-1] & v[:-1, 1:, :-1] & v[:-1, :-1, 1:] & v[1:, 1:, :-1] & \
-        v[1:, :-1, 1:] & v[:-1, 1:, 1:] & v[1:, 1:, 1:]
-    return np.argwhere(full)
+# A grid needs the eight vertices of one cube's worth to interpolate in.
+MIN_VALID_VERTICES = 8
 
 
-def check_has_a_cube(valid: np.ndarray, spacing: float) -> None:
-    """ValueError unless some cube of the grid has eight valid corners: else nothing can be interpolated."""
-    if valid.ndim != 3 or min(valid.shape) < 2 or not full_cubes(valid).size:
-        raise ValueError(f"a grid spacing of {spacing:g} m gives {int(valid.sum())} valid vertices and no cube "
-                         "of 8 valid ones to interpolate in: choose a finer spacing")
+def check_valid_count(valid: np.ndarray, spacing: float) -> None:
+    """ValueError if fewer than MIN_VALID_VERTICES of the grid are valid."""
+    count = int(np.count_nonzero(valid))
+    if count < MIN_VALID_VERTICES:
+        raise ValueError(f"a grid spacing of {spacing:g} m gives {count} valid vertices, fewer than the "
+                         f"{MIN_VALID_VERTICES} of one cube: choose a finer spacing")

@@ -10,7 +10,7 @@ from hapticsim.diagrams.devices.five_link.kinematics import (
 )
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 from hapticsim.diagrams.devices.five_link.workspace import compute_workspace
-from hapticsim.diagrams.devices.model_calibration import SINGULARITY_MARGIN, box_grid, check_has_a_cube
+from hapticsim.diagrams.devices.model_calibration import SINGULARITY_MARGIN, box_grid, check_valid_count
 
 
 def calibrate_five_link_by_model(params: FiveLinkParameters, spacing: float) -> CalibrationGrid:
@@ -26,7 +26,7 @@ def calibrate_five_link_by_model(params: FiveLinkParameters, spacing: float) -> 
         N = analytic.gravity_torque(params, theta[i])
         torques[i] = N
         forces[i] = np.linalg.solve(analytic.jacobian(params, theta[i]).T, N)
-    check_has_a_cube(ok.reshape(shape), spacing)
+    check_valid_count(ok.reshape(shape), spacing)
     return CalibrationGrid("five-link", parameter_fingerprint(params), "model",
                            {"spacing_m": spacing, "singularity_margin": SINGULARITY_MARGIN},
                            np.asarray(origin, float), float(spacing), ok.reshape(shape),

@@ -15,7 +15,6 @@ import numpy as np
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.devices import Device, get_device
-from hapticsim.diagrams.devices.model_calibration import full_cubes
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 # Offsets inside a cube (fractions of the spacing): the centre and the six face centres.
@@ -30,6 +29,14 @@ def _device(device: str | Device) -> Device:
 def default_spacings(device: str | Device) -> tuple:
     """The spacings (m) of `hapticsim grid-study DEVICE` without --spacings."""
     return _device(device).grid_study_spacings_m
+
+
+def full_cubes(valid: np.ndarray) -> np.ndarray:
+    """(n, 3) int, the lower corners of the cubes whose eight corners are all valid."""
+    v = valid
+    full = v[:-1, :-1, :-1] & v[1:, :-1, :-1] & v[:-1, 1:, :-1] & v[:-1, :-1, 1:] & v[1:, 1:, :-1] & \
+        v[1:, :-1, 1:] & v[:-1, 1:, 1:] & v[1:, 1:, 1:]
+    return np.argwhere(full)
 
 
 def max_interpolation_deviation(params, spacing: float, *, device: str | Device = "delta", random_per_cube: int = 2,

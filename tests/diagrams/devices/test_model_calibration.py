@@ -1,4 +1,4 @@
-"""What bounds a model calibration grid: at most MAX_GRID_VERTICES candidates, and at least one full cube."""
+"""What bounds a model calibration grid: at most MAX_GRID_VERTICES candidates, at least MIN_VALID_VERTICES valid."""
 
 import numpy as np
 import pytest
@@ -7,8 +7,9 @@ from cli import run_cli
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.devices.model_calibration import (
     MAX_GRID_VERTICES,
+    MIN_VALID_VERTICES,
     box_grid,
-    check_has_a_cube,
+    check_valid_count,
     check_vertex_count,
 )
 
@@ -24,13 +25,13 @@ def test_the_vertex_bound_is_inclusive_and_found_from_the_box_alone():
         box_grid([0.0, 0.0, 0.0], [1.0, 1.0, 1.0], 1 / 9999)
 
 
-def test_a_grid_needs_one_cube_of_eight_valid_vertices():
+def test_a_grid_needs_the_valid_vertices_of_one_cube():
     valid = np.zeros((3, 3, 3), bool)
-    valid[:2, :2, :2] = True
-    check_has_a_cube(valid, 0.02)
-    valid[0, 0, 0] = False
-    with pytest.raises(ValueError, match="gives 7 valid vertices and no cube"):
-        check_has_a_cube(valid, 0.02)
+    valid.flat[:MIN_VALID_VERTICES] = True
+    check_valid_count(valid, 0.02)
+    valid.flat[0] = False
+    with pytest.raises(ValueError, match=f"gives {MIN_VALID_VERTICES - 1} valid vertices, fewer than the"):
+        check_valid_count(valid, 0.02)
 
 
 @pytest.mark.parametrize("name", BUILT_IN)
@@ -43,7 +44,7 @@ def test_a_too_fine_spacing_is_refused_saying_how_many_vertices_it_gives(name):
 @pytest.mark.parametrize("name", BUILT_IN)
 def test_a_too_coarse_spacing_is_refused_saying_how_many_valid_vertices_it_gives(name):
     device = get_device(name)
-    with pytest.raises(ValueError, match="5 m gives 0 valid vertices and no cube"):
+    with pytest.raises(ValueError, match="5 m gives 0 valid vertices, fewer than the 8 of one cube"):
         device.model_calibration(device.load_parameters(None), 5.0)
 
 
