@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from hapticsim.diagrams.app.cli_support import emit, refuse_given, vector_flag
+from hapticsim.diagrams.app.cli_support import emit, load_grid_warning, refuse_given, vector_flag, warn
 from hapticsim.diagrams.app.progress import Progress
-from hapticsim.diagrams.common.grid_file import load_grid
 from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.studies.calibration.calibration_times import short_times
 from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings, calibrate_by_procedure
 from hapticsim.diagrams.studies.evaluation.grid_study import default_spacings, grid_study, plot_grid_study
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
@@ -44,6 +44,8 @@ def cmd_calibrate(args) -> int:
 def _calibrate_by_procedure(args, params, out, progress):
     times = {name: getattr(args, name) for name in ("move_s", "hold_s", "average_s") if getattr(args, name) is not None}
     settings = ProcedureSettings(**times)
+    if short := short_times(times):
+        warn(f"calibrating with {short}")
     workers = args.workers or 1
     progress(f"procedure calibration of the {args.device} device at {1000 * args.spacing:g} mm "
              f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {workers} worker(s)) ...")
@@ -76,7 +78,7 @@ def _grid_info(grid) -> dict:
 
 
 def cmd_grid(args) -> int:
-    grid = load_grid(args.file)
+    grid = load_grid_warning(args.file)
     if args.action == "info":
         refuse_given(args, ["p"], "grid query")
         info = _grid_info(grid)

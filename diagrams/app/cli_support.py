@@ -1,10 +1,13 @@
-"""What every subcommand shares: reading vector flags and printing (and saving) its JSON result."""
+"""What every subcommand shares: reading flags, warnings, loading a grid file, printing (and saving) its JSON result."""
 
 import json
+import sys
 
 import numpy as np
 
 from hapticsim.diagrams.common.files import write_json
+from hapticsim.diagrams.common.grid_file import load_grid
+from hapticsim.diagrams.studies.calibration.calibration_times import grid_time_warning
 
 
 def vector_flag(text: str, count: int, name: str) -> np.ndarray:
@@ -34,6 +37,19 @@ def positive(value, name: str):
     if value is not None and not value > 0:
         raise ValueError(f"{name} must be positive (got {value})")
     return value
+
+
+def warn(message: str | None) -> None:
+    """One line on stderr, if there is a message: the run goes on."""
+    if message:
+        print(f"hapticsim: warning: {message}", file=sys.stderr, flush=True)
+
+
+def load_grid_warning(path, **checks):
+    """load_grid(path, **checks), with a warning if its calibration times were far below the defaults."""
+    grid = load_grid(path, **checks)
+    warn(grid_time_warning(grid, path))
+    return grid
 
 
 def emit(result: dict, json_path) -> int:

@@ -5,7 +5,7 @@ import sys
 
 from pydrake.geometry import Meshcat
 
-from hapticsim.diagrams.app.cli_support import positive, refuse_given, vector_flag
+from hapticsim.diagrams.app.cli_support import load_grid_warning, positive, refuse_given, vector_flag
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
 from hapticsim.diagrams.scenarios.scenario import load_scenario
@@ -42,6 +42,8 @@ def cmd_view(args) -> int:
 def cmd_simulate(args) -> int:
     name, scenario = load_scenario(args.scenario)
     scenario = with_backend(apply_overrides(scenario, args.set or []), args.backend)
+    if scenario.controller.gravity and scenario.controller.gravity_grid:
+        load_grid_warning(scenario.controller.gravity_grid)  # the diagram loads it again, checked against the device
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration must be positive (got {args.duration})")
     meshcat = None

@@ -4,10 +4,9 @@ import sys
 from pathlib import Path
 
 from hapticsim.diagrams.app.bench import run_bench
-from hapticsim.diagrams.app.cli_support import emit, refuse_given
+from hapticsim.diagrams.app.cli_support import emit, load_grid_warning, refuse_given
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
-from hapticsim.diagrams.common.grid_file import load_grid
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.evaluation import gravity_compensation as experiments
 from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
@@ -71,7 +70,7 @@ def _delta_experiment(args) -> int:
             raise ValueError(f"--workers must be at least 1 (got {args.workers})")
         settings.workers = args.workers
     if args.grid:
-        load_grid(args.grid, device="delta")  # a clear error now rather than after the calibrations
+        load_grid_warning(args.grid, device="delta")  # a clear error now rather than after the calibrations
     run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
            else experiments.force_display_experiment)
     result = run(args.out or f"out/{args.name}", settings, grid=args.grid, progress=Progress())
