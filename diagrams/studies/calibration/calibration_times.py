@@ -1,8 +1,8 @@
 """Whether a procedure calibration's times are far below the defaults, which makes its grid a poor one.
 
 A short move leaves the handle still moving, and a short hold leaves the integral term short of the static
-torque, when the torques are averaged. A delta grid calibrated with short move and hold times let the
-handle of a scenario compensating with it drift 14 to 16 mm in 1 s, against 1.8 mm with the default times.
+torque, when the torques are averaged: a scenario compensating with such a grid lets its handle drift by
+up to centimetres in a second, where a grid of the default times holds it within a few millimetres.
 The check is a message, not a refusal: short times are what a quick look or a test wants.
 """
 
@@ -21,7 +21,7 @@ def short_times(settings: dict) -> str | None:
     if not short:
         return None
     return (f"times far below the defaults, {', '.join(short)}: the grid's holding forces may let a held handle "
-            "drift by centimetres")
+            "drift much further than with the defaults")
 
 
 def grid_time_warning(grid: CalibrationGrid, path) -> str | None:
