@@ -8,6 +8,7 @@ which the library refuses input (InputFileError for a file), becomes one line on
 import argparse
 import importlib.metadata
 import os
+import re
 import sys
 
 from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid, cmd_grid_study
@@ -22,9 +23,48 @@ from hapticsim.diagrams.app.study_commands import (
 from hapticsim.diagrams.common.reference import DELTA
 from hapticsim.diagrams.devices import DEVICES
 
+# A value that starts like a negative number: -0.2,0.6,-0.1 (a vector flag), -5, -.5, -1e6, -inf.
+_NEGATIVE_VALUE = re.compile(r"-(\.?\d|inf|nan)", re.IGNORECASE)
+
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage mistake is one line, like every other user error."""
+    """argparse, but a usage mistake is one line, like every other user error, and a flag's value may be negative.
+
+    argparse takes `--q -0.2,0.6,-0.1` for two options (it knows only plain numbers such as -0.2 as values), so
+    an option that takes one value and is followed by what starts like a negative number is given it as
+    `--q=-0.2,0.6,-0.1`, the spelling argparse always reads as one value. No option of ours looks like a number.
+    """
+
+    def __init__(self, *args, **kwargs):
+        self._one_value_options, self._long_options = set(), set()  # before --help is added
+        super().__init__(*args, **kwargs)
+
+    def add_argument(self, *args, **kwargs):
+        action = super().add_argument(*args, **kwargs)
+        self._long_options.update(o for o in action.option_strings if o.startswith("--"))
+        if action.option_strings and action.nargs is None:
+            self._one_value_options.update(action.option_strings)
+        return action
+
+    def parse_known_args(self, args=None, namespace=None):
+        args = list(sys.argv[1:] if args is None else args)
+        joined = []
+        for i, arg in enumerate(args):
+            if arg == "--":
+                return super().parse_known_args(joined + args[i:], namespace)
+            if joined and joined[-1] is not None and self._takes_one_value(joined[-1]) and _NEGATIVE_VALUE.match(arg):
+                joined[-1] = f"{joined[-1]}={arg}"
+                joined.append(None)  # this value is taken: the next one is not joined to it
+                continue
+            joined.append(arg)
+        return super().parse_known_args([a for a in joined if a is not None], namespace)
+
+    def _takes_one_value(self, arg: str) -> bool:
+        """arg names an option of this parser that takes one value (a unique prefix of a long one counts)."""
+        if arg in self._one_value_options:
+            return True
+        prefixed = [o for o in self._long_options if o.startswith(arg)] if self.allow_abbrev and arg.startswith("--") else []
+        return len(prefixed) == 1 and prefixed[0] in self._one_value_options
 
     def error(self, message):
         raise ValueError(message)
@@ -39,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("device", choices=DEVICES)
     inspect.add_argument("--q", help="five-link: joint angles theta1,theta2,theta3 in rad (default: mid-range)")
     inspect.add_argument("--p", help="delta: platform position X,Y,Z in m (default: home)")
-    inspect.add_argument("--passive", choices=("on", "off"), default="off",
+    inspect.add_argument("--passive", choices=("on", "off"),
                          help="delta: with the counterweight mechanism's constant upward force (default off)")
     inspect.add_argument("--params", help="YAML parameter file overriding the defaults")
     inspect.add_argument("--json", action="store_true", help="print one JSON object")
@@ -112,14 +152,15 @@ def build_parser() -> argparse.ArgumentParser:
                            "each vertex, hold it and record the motor torques (default: model)")
     calibrate.add_argument("--params", help="YAML parameter file overriding the defaults")
     calibrate.add_argument("--out", help="grid file to write (default: out/DEVICE-grid-Dmm.npz)")
-    calibrate.add_argument("--passive", choices=("on", "off"), default="off",
+    calibrate.add_argument("--passive", choices=("on", "off"),
                            help="procedure, delta: with the counterweight mechanism fitted (default off)")
     calibrate.add_argument("--resume", action="store_true",
                            help="procedure: continue the interrupted calibration in --out")
-    calibrate.add_argument("--workers", type=int, default=1, help="procedure: worker processes (default 1)")
-    calibrate.add_argument("--move-s", type=float, default=2.0, help="procedure: move to a vertex, s (default 2)")
-    calibrate.add_argument("--hold-s", type=float, default=1.0, help="procedure: hold at a vertex, s (default 1)")
-    calibrate.add_argument("--average-s", type=float, default=0.5,
+    # The procedure's options default to None, so that one given with --method model is refused.
+    calibrate.add_argument("--workers", type=int, help="procedure: worker processes (default 1)")
+    calibrate.add_argument("--move-s", type=float, help="procedure: move to a vertex, s (default 2)")
+    calibrate.add_argument("--hold-s", type=float, help="procedure: hold at a vertex, s (default 1)")
+    calibrate.add_argument("--average-s", type=float,
                            help="procedure: average the end of the hold over this long, s (default 0.5)")
     calibrate.set_defaults(run=cmd_calibrate)
 

@@ -4,10 +4,9 @@ import sys
 from pathlib import Path
 
 from hapticsim.diagrams.app.bench import run_bench
-from hapticsim.diagrams.app.cli_support import emit
+from hapticsim.diagrams.app.cli_support import emit, load_grid_warning, refuse_given
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
-from hapticsim.diagrams.common.grid_file import load_grid
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.evaluation import gravity_compensation as experiments
 from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
@@ -16,8 +15,12 @@ from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_
 
 
 def cmd_optimize_passive(args) -> int:
-    progress = Progress()
+    if args.seed < 0:
+        raise ValueError(f"--seed must be a non-negative integer (got {args.seed})")
     device = get_device(args.device)
+    if not device.has_passive_compensation:
+        refuse_given(args, ["vary_lever"], f"a device with a counterweight mechanism; the {device.name} device has none")
+    progress = Progress()
     params = device.load_parameters(args.params)
     out = Path(args.out or f"out/optimize-passive-{args.device}")
     # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
@@ -34,7 +37,7 @@ def cmd_optimize_passive(args) -> int:
         result = passive.optimize_five_link_counterbalances(params, random_seed=args.seed)
         result["figures"] = {"Pareto front": str(out / "pareto.png")}
         passive.plot_pareto(result, out / "pareto.png")
-    progress(f"reduction of the global maximum torque: {result['reduction_percent']:.2f} %")
+    progress(f"change of the global maximum torque: {result['reduction_percent']:+.2f} %")
     return emit(result, args.json)
 
 
@@ -53,8 +56,7 @@ def cmd_evaluate(args) -> int:
 def cmd_experiment(args) -> int:
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
-    if args.grid or args.workers is not None:
-        raise ValueError("--grid and --workers are options of the delta experiments")
+    refuse_given(args, ["grid", "workers"], "the delta experiments")
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
                                  progress=Progress())
@@ -68,7 +70,7 @@ def _delta_experiment(args) -> int:
             raise ValueError(f"--workers must be at least 1 (got {args.workers})")
         settings.workers = args.workers
     if args.grid:
-        load_grid(args.grid, device="delta")  # a clear error now rather than after the calibrations
+        load_grid_warning(args.grid, device="delta")  # a clear error now rather than after the calibrations
     run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
            else experiments.force_display_experiment)
     result = run(args.out or f"out/{args.name}", settings, grid=args.grid, progress=Progress())
