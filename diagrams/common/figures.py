@@ -4,6 +4,8 @@ from pathlib import Path
 
 from hapticsim.diagrams.common.files import write_atomically
 
+PAD_INCHES = 0.1  # blank margin around the drawn content of a saved figure
+
 
 def pyplot():
     """matplotlib.pyplot on the Agg backend (no screen needed; the CLI and tests run headless)."""
@@ -18,8 +20,17 @@ def pyplot():
 
 
 def save_png(fig, path, dpi: int = 100) -> Path:
-    """Writes fig to path as PNG, atomically, and closes it."""
+    """Writes fig to path as PNG, atomically, and closes it.
+
+    The image is cropped to what is drawn, with a small margin: a label, title or legend that overruns
+    the figure's nominal size is kept rather than cut off at its edge.
+    """
+    # bbox_inches="tight" here rather than a layout call in each plotting function alone: it protects
+    # every figure, including one whose function has no tight_layout() of its own.
+    def write(tmp):
+        fig.savefig(tmp, format="png", dpi=dpi, bbox_inches="tight", pad_inches=PAD_INCHES)
+
     try:
-        return write_atomically(path, lambda tmp: fig.savefig(tmp, format="png", dpi=dpi))
+        return write_atomically(path, write)
     finally:
         pyplot().close(fig)

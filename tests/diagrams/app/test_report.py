@@ -5,6 +5,7 @@ import re
 
 import pytest
 from cli import run_cli, run_installed
+from images import ink_on_border
 
 
 def hapticsim(*args):
@@ -33,6 +34,12 @@ def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
     assert len(images) >= 13
     for name in images:
         assert (report_dir / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_no_report_figure_is_cut_off_at_its_edge(report_dir):
+    figures = sorted(report_dir.rglob("*.png"))
+    assert len(figures) >= 13
+    assert [path.name for path in figures if ink_on_border(path)] == []
 
 
 def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
