@@ -22,6 +22,10 @@ MEASUREMENT_POSE = (0.0, 0.6, -0.3)
 # Where the y and z forces fall beyond their maximum (the differential drive of axes 2 and 3;
 # see max_force.py): sin(theta3) > 0 there.
 DIFFERENTIAL_DRIVE_POSE = (0.0, 1.1, 0.35)
+# The Fig. 6 sweep per axis: (name of the pose, theta in rad). Named in the figure and the report,
+# because these are neither the best point nor the point of maximum manipulability of the tables.
+SWEEP_POSES = {"x": ("measurement pose", MEASUREMENT_POSE), "y": ("differential-drive pose", DIFFERENTIAL_DRIVE_POSE),
+               "z": ("differential-drive pose", DIFFERENTIAL_DRIVE_POSE)}
 
 
 @dataclass
@@ -91,13 +95,15 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
     theta_m, _ = max_force.max_manipulability_configuration(model, params, samples=settings.force_samples)
     at_manipulability = max_force.max_force_per_direction(model, params, theta_m)
     sweeps = []
-    for axis, pose in (("x", MEASUREMENT_POSE), ("y", DIFFERENTIAL_DRIVE_POSE), ("z", DIFFERENTIAL_DRIVE_POSE)):
+    for axis, (_, pose) in SWEEP_POSES.items():
         limit = max_force.max_force_along(model, params, pose, max_force.DIRECTIONS["+" + axis])
         levels = np.linspace(0.0, 2.0 * limit, settings.sweep_levels + 1)[1:]
         progress(f"  force sweep along {axis} up to {levels[-1]:.1f} N")
         sweeps.append(max_force.force_sweep(axis, levels, initial_q=pose, parameters=parameters))
-    max_force.plot_force_sweep(sweeps, out / "max_force.png")
-    figures["Commanded against measured force (Fig. 6)"] = str(out / "max_force.png")
+    max_force.plot_force_sweep(sweeps, out / "max_force.png",
+                               pose_names=[name for name, _ in SWEEP_POSES.values()])
+    figures["Commanded against measured force (Fig. 6) at the sweep poses (x: measurement pose; y, z: "
+            "differential-drive pose), not the tables' best point or maximum manipulability"] = str(out / "max_force.png")
 
     responses = []
     for axis, index in AXES.items():
@@ -126,6 +132,8 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
             "max_manipulability_q": [float(t) for t in theta_m],
             "best_point_q": {k: [float(t) for t in p.theta] for k, p in best.items()},
             "measurement_q": list(MEASUREMENT_POSE),
+            "force_sweep": {s.axis: {"pose": SWEEP_POSES[s.axis][0], "q": [float(t) for t in s.initial_q],
+                                     "static_limit_N": float(s.static_limit_N["+"])} for s in sweeps},
             "predicted_resolution_N": float(predicted),
             "bandwidth_gain": {r.axis: {"frequency_Hz": r.frequencies_hz.tolist(), "gain": r.gain.tolist()}
                                for r in responses},

@@ -319,20 +319,22 @@ def force_sweep(
     )
 
 
-def plot_force_sweep(sweeps: Sequence[ForceSweep], path) -> None:
+def plot_force_sweep(sweeps: Sequence[ForceSweep], path, pose_names: Sequence[str] | None = None) -> None:
     """A PNG like the paper's Fig. 6, one panel per sweep: measured against commanded force (N).
 
     Dashed: the static saturation limit max_force_along() in the commanded sense(s); dotted: the
-    static prediction static_output_force(); thin grey: measured = commanded.
+    static prediction static_output_force(); thin grey: measured = commanded. pose_names, one per
+    sweep, name each panel's configuration in its title beside its angles.
     """
     plt = pyplot()
-
-
     sweeps = list(sweeps)
     if not sweeps:
         raise ValueError("sweeps must hold at least one ForceSweep")
+    names = list(pose_names) if pose_names is not None else [""] * len(sweeps)
+    if len(names) != len(sweeps):
+        raise ValueError(f"pose_names must name each of the {len(sweeps)} sweeps, got {len(names)}")
     fig, axes = plt.subplots(1, len(sweeps), figsize=(4.6 * len(sweeps), 4.4), squeeze=False)
-    for ax, sweep in zip(axes[0], sweeps):
+    for ax, sweep, pose_name in zip(axes[0], sweeps, names):
         order = np.argsort(sweep.commanded_N)
         c = sweep.commanded_N[order]
         span = sweep.curve_commanded_N
@@ -346,7 +348,8 @@ def plot_force_sweep(sweeps: Sequence[ForceSweep], path) -> None:
                 limit = sign * sweep.static_limit_N[sense]
                 ax.axhline(limit, ls="--", color="tab:red", lw=1.0, label=f"static limit {limit:+.1f} N")
         q = ", ".join(f"{v:.2f}" for v in sweep.initial_q)
-        ax.set_title(f"F{sweep.axis} at theta = ({q}) rad", fontsize=10)
+        where = f"the {pose_name},\n" if pose_name else ""
+        ax.set_title(f"F{sweep.axis} at {where}theta = ({q}) rad", fontsize=10)
         ax.set_xlabel(f"commanded F{sweep.axis} (N)")
         ax.set_ylabel(f"measured F{sweep.axis} (N)")
         ax.grid(True, alpha=0.3)

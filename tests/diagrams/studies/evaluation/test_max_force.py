@@ -6,8 +6,10 @@ import pytest
 from samples import random_configurations
 
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
+from hapticsim.diagrams.studies.evaluation import max_force
 from hapticsim.diagrams.studies.evaluation.max_force import (
     DIRECTIONS,
+    ForceSweep,
     best_point,
     best_uniform_point,
     force_sweep,
@@ -182,3 +184,25 @@ def test_simulated_sweep_runs_the_device_of_the_given_parameter_file(tmp_path):
     sweep = force_sweep("x", [30.0], initial_q=q, parameters=str(path))
     r = -FiveLinkModel(params).jacobian(q)[0, 0]
     assert sweep.measured_N[0] == pytest.approx(params.K[0] * 20.0 * 5.0 / r, rel=0.02)
+
+
+def _sweep(axis, q, limit):
+    levels = np.array([0.5, 1.0, 1.5, 2.0]) * limit
+    measured = np.minimum(levels, limit)
+    return ForceSweep(axis=axis, initial_q=np.asarray(q), commanded_N=levels, measured_N=measured,
+                      measured_force_N=np.zeros((4, 3)), max_abs_current_A=np.zeros((4, 3)), predicted_N=measured,
+                      curve_commanded_N=levels, curve_predicted_N=measured, static_limit_N={"+": limit, "-": limit},
+                      max_current_A=I_MAX)
+
+
+def test_each_sweep_panel_names_its_pose(monkeypatch, tmp_path):
+    figures = []
+    monkeypatch.setattr(max_force, "save_png", lambda fig, path: figures.append(fig))
+    sweeps = [_sweep("x", [0.0, 0.6, -0.3], 5.1), _sweep("y", [0.0, 1.1, 0.35], 12.4)]
+    max_force.plot_force_sweep(sweeps, tmp_path / "max_force.png",
+                               pose_names=["measurement pose", "differential-drive pose"])
+    titles = [ax.get_title() for ax in figures[0].axes]
+    assert "the measurement pose" in titles[0] and "(0.00, 0.60, -0.30) rad" in titles[0]
+    assert "the differential-drive pose" in titles[1] and "(0.00, 1.10, 0.35) rad" in titles[1]
+    with pytest.raises(ValueError, match="pose_names"):
+        max_force.plot_force_sweep(sweeps, tmp_path / "max_force.png", pose_names=["measurement pose"])
