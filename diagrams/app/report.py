@@ -6,6 +6,7 @@ every figure and tables of hapticsim's figures beside the papers', plus DIR/repo
 numbers.
 """
 
+import dataclasses
 import html
 from pathlib import Path
 
@@ -29,6 +30,12 @@ def _fmt(value, digits=3):
     return str(value)
 
 
+def _sweep_limits(sweeps: dict) -> str:
+    """'x 5.1 N at the measurement pose (0, 0.6, -0.3); ...': each Fig. 6 panel's static limit and pose."""
+    return "; ".join(f"{axis} {sweep['static_limit_N']:.1f} N at the {sweep['pose']} ("
+                     + ", ".join(f"{t:.2g}" for t in sweep["q"]) + " rad)" for axis, sweep in sweeps.items())
+
+
 def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, str, str]]:
     """(quantity, paper, hapticsim, how it was obtained) for the report's table."""
     ext = evaluation["workspace_m"]
@@ -47,6 +54,9 @@ def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, s
         ("Maximum force at maximum manipulability", paper["max_manipulability_force_N"],
          f"{min(manip.values()):.1f}-{max(manip.values()):.1f} N (" + ", ".join(f"{k} {v:.1f}" for k, v in manip.items()) + ")",
          "at the configuration of largest |det J|"),
+        ("Force sweep beyond saturation (Fig. 6 panels)", "x stays at its maximum; y, z fall beyond it",
+         _sweep_limits(evaluation["details"]["force_sweep"]),
+         "clamped handle, commanded force swept to twice the static limit at two fixed poses, neither of the rows above"),
         ("Force bandwidth (-3 dB)", paper["bandwidth_Hz"], ", ".join(f"{k} {_fmt(v)} Hz" for k, v in bw.items()),
          "stepped sine on the clamped handle through the whole chain"),
         ("Force resolution", paper["force_resolution_N"], f"{_fmt(evaluation['force_resolution_N'])} N",
@@ -158,9 +168,18 @@ def _section(title: str, reference: str, rows, notes, figures: dict[str, str]) -
 """
 
 
-def render_html(sections: list[str]) -> str:
-    """The report page from rendered sections."""
+QUICK_BANNER = (
+    '<p class="quick"><strong>Quick settings</strong> (<code>hapticsim report --quick</code>): coarser '
+    "grids, fewer samples and shorter runs than the full report, so the numbers below differ from a full "
+    "report's (the bandwidths among them). Run <code>hapticsim report</code> without <code>--quick</code> "
+    "for the figures to set beside the papers'.</p>"
+)
+
+
+def render_html(sections: list[str], quick: bool = False) -> str:
+    """The report page from rendered sections; quick: the page says at its top it has quick settings."""
     body = "\n".join(sections)
+    banner = QUICK_BANNER if quick else ""
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>hapticsim report</title>
 <style>
@@ -171,8 +190,10 @@ th {{ background: #eee; }}
 figure {{ display: inline-block; margin: 1em 0.5em; max-width: 100%; }}
 img {{ max-width: 100%; }}
 figcaption {{ font-size: 90%; color: #555; }}
+.quick {{ background: #fff3cd; border: 1px solid #d4a017; padding: 0.6em 1em; }}
 </style></head><body>
 <h1>hapticsim beside the papers</h1>
+{banner}
 <p>Numbers in the hapticsim column come from the built-in device parameters (<code>hapticsim params
 five-link</code>, <code>hapticsim params delta</code>); all of them are in <code>report.json</code>.</p>
 {body}
@@ -180,8 +201,12 @@ five-link</code>, <code>hapticsim params delta</code>); all of them are in <code
 """
 
 
-def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None) -> Path:
-    """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html."""
+def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None,
+                 quick: bool = False) -> Path:
+    """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html.
+
+    quick: the settings are the quick ones (`--quick`), said on the page and in report.json's "settings".
+    """
 
     settings = settings or EvaluationSettings()
     progress = progress or Progress()
@@ -239,8 +264,10 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
     write_json(out / "report.json", {"evaluation": evaluation, "parasitic_force": parasitic,
                                      "delta_passive": optimization,
                                      "grid_study": {"delta": study_delta, "five-link": study_five_link},
-                                     "gravity_compensation": gravity, "force_display": display})
-    page = render_html(sections)
+                                     "gravity_compensation": gravity, "force_display": display,
+                                     "settings": {"quick": quick, "evaluation": dataclasses.asdict(settings),
+                                                  "experiments": dataclasses.asdict(experiments)}})
+    page = render_html(sections, quick=quick)
     path = write_atomically(out / "index.html", lambda tmp: tmp.write_text(page))
     progress(f"wrote {path}")
     return path

@@ -78,6 +78,6 @@ def _delta_experiment(args) -> int:
 def cmd_report(args) -> int:
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     delta_settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
-    page = build_report(args.out, settings, experiment_settings=delta_settings)
+    page = build_report(args.out, settings, experiment_settings=delta_settings, quick=args.quick)
     print(f"report: {page}")
     return 0

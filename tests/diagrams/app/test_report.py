@@ -7,6 +7,8 @@ import pytest
 from cli import run_cli, run_installed
 from images import ink_on_border
 
+from hapticsim.diagrams.app.report import render_html
+
 
 def hapticsim(*args):
     result = run_cli(*args)
@@ -40,6 +42,36 @@ def test_no_report_figure_is_cut_off_at_its_edge(report_dir):
     figures = sorted(report_dir.rglob("*.png"))
     assert len(figures) >= 13
     assert [path.name for path in figures if ink_on_border(path)] == []
+
+
+def test_report_says_which_configuration_each_force_sweep_panel_shows(report_dir):
+    details = json.loads((report_dir / "report.json").read_text())["evaluation"]["details"]
+    sweeps = details["force_sweep"]
+    assert set(sweeps) == {"x", "y", "z"}
+    page = (report_dir / "index.html").read_text()
+    for axis, sweep in sweeps.items():
+        # The panel's limit beside its pose, in the table with the best-point and manipulability rows.
+        assert f"{axis} {sweep['static_limit_N']:.1f} N at the {sweep['pose']} (" in page
+        assert sweep["q"] != details["max_manipulability_q"] and sweep["q"] != details["best_point_q"][f"+{axis}"]
+    assert "not the tables&#x27; best point or maximum manipulability" in page
+
+
+def test_a_quick_report_says_so_at_its_top_and_in_its_json(report_dir):
+    page = (report_dir / "index.html").read_text()
+    banner = page.find('class="quick"')
+    assert 0 < banner < page.find("<h2>") and "hapticsim report --quick" in page[banner:page.find("<h2>")]
+    data = json.loads((report_dir / "report.json").read_text())
+    assert data["settings"]["quick"] is True
+    assert data["settings"]["evaluation"]["bandwidth_frequencies_hz"] == [10, 40, 70, 150]
+    # Added beside the results, none of which moved.
+    assert {"evaluation", "parasitic_force", "delta_passive", "grid_study", "gravity_compensation",
+            "force_display"} < set(data)
+
+
+def test_only_a_quick_report_page_has_the_banner():
+    sections = ["<h2>Five-link device</h2>"]
+    assert 'class="quick"' in render_html(sections, quick=True)
+    assert 'class="quick"' not in render_html(sections) and "--quick" not in render_html(sections)
 
 
 def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
