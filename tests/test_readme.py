@@ -1,17 +1,23 @@
-"""README.md's Python example runs as written and computes what the README says it does."""
+"""README.md says what is true: its Python example runs as written, its commands are what CI runs, and it
+lists every built-in scenario."""
 
 import re
 from pathlib import Path
 
+from hapticsim.diagrams.scenarios.scenario import builtin_scenario_names
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-def python_example(section: str) -> str:
-    """The first ```python block under the README heading `## {section}`."""
-    text = README.read_text()
-    body = text.split(f"\n## {section}\n", 1)[1].split("\n## ", 1)[0]
-    match = re.search(r"^```python\n(.*?)^```", body, re.S | re.M)
-    assert match, f"README.md: no python block under '## {section}'"
+def section(title: str) -> str:
+    """The text under the README heading `## {title}`, up to the next heading of that level."""
+    return README.read_text().split(f"\n## {title}\n", 1)[1].split("\n## ", 1)[0]
+
+
+def python_example(title: str) -> str:
+    """The first ```python block under the README heading `## {title}`."""
+    match = re.search(r"^```python\n(.*?)^```", section(title), re.S | re.M)
+    assert match, f"README.md: no python block under '## {title}'"
     return match.group(1)
 
 
@@ -35,9 +41,14 @@ def test_use_it_from_python_example(capsys):
 def test_ci_runs_the_readme_commands():
     # .ci/run promises to install and test exactly as README.md says; a new step must land in both.
     ci_lines = (README.parent / ".ci" / "run").read_text().splitlines()
-    body = README.read_text().split("\n## Get started\n", 1)[1].split("\n## ", 1)[0]
-    commands = re.findall(r"^```\n(.*?)\n```", body, re.S | re.M)
+    commands = re.findall(r"^```\n(.*?)\n```", section("Get started"), re.S | re.M)
     assert len(commands) == 2, commands
     for command in commands:
         # CI makes its own virtual environment; the rest of the line is what it runs.
         assert command.rpartition(". .venv/bin/activate && ")[2] in ci_lines
+
+
+def test_readme_lists_every_builtin_scenario_once_in_order():
+    # One line each under its own heading: a new scenario in builtin_scenarios.yaml must land here too.
+    listed = re.findall(r"^- `([^`]+)`: ", section("Built-in scenarios"), re.M)
+    assert listed == builtin_scenario_names()
