@@ -103,7 +103,7 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
     max_force.plot_force_sweep(sweeps, out / "max_force.png",
                                pose_names=[name for name, _ in SWEEP_POSES.values()])
     figures["Commanded against measured force (Fig. 6) at the sweep poses (x: measurement pose; y, z: "
-            "differential-drive pose), not the tables' best point or maximum manipulability"] = str(out / "max_force.png")
+            "differential-drive pose), not the table's best point or maximum manipulability"] = str(out / "max_force.png")
 
     responses = []
     for axis, index in AXES.items():

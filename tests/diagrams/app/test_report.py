@@ -53,7 +53,7 @@ def test_report_says_which_configuration_each_force_sweep_panel_shows(report_dir
         # The panel's limit beside its pose, in the table with the best-point and manipulability rows.
         assert f"{axis} {sweep['static_limit_N']:.1f} N at the {sweep['pose']} (" in page
         assert sweep["q"] != details["max_manipulability_q"] and sweep["q"] != details["best_point_q"][f"+{axis}"]
-    assert "not the tables&#x27; best point or maximum manipulability" in page
+    assert "not the table&#x27;s best point or maximum manipulability" in page
 
 
 def test_a_quick_report_says_so_at_its_top_and_in_its_json(report_dir):
