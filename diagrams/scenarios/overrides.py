@@ -23,7 +23,6 @@ from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.scenarios.scenario import Scenario
-from hapticsim.diagrams.test_beds import Free
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
 
@@ -81,7 +80,11 @@ def with_backend(scenario: Scenario, backend: str | None) -> Scenario:
     if backend == "sim" and not isinstance(scenario.backend, SimulatedDevice):
         scenario.backend = SimulatedDevice(time_step=scenario.controller.period)
     elif backend == "stub" and not isinstance(scenario.backend, DriverStub):
-        scenario.backend = DriverStub()
+        # A stub has no plant for a test bed to hold. Dropping it would run another experiment than the
+        # one asked for (a force display without its clamp, its summary without a force): refuse.
         if scenario.test_bed.needs_plant:
-            scenario.test_bed = Free()  # a stub has no plant for a test bed to hold
+            kind = type(scenario.test_bed).__name__
+            raise ValueError(f"--backend stub: the scenario's {kind} test bed needs the simulated plant, which a "
+                             "stub has not; run it without the test bed: --set 'test_bed=!Free {}'")
+        scenario.backend = DriverStub()
     return scenario.validate(f"scenario with --backend {backend}")

@@ -105,10 +105,14 @@ def test_a_bad_override_is_one_line_naming_its_key(assignment, named):
     assert "\n" not in str(error.value)
 
 
-def test_backend_switch_to_stub_drops_the_test_bed():
+def test_backend_switch_to_stub_refuses_a_test_bed_that_needs_the_plant():
+    # Dropping the clamp would run another experiment than the one asked for.
     _, scenario = load_scenario("five-link-force-display")
-    stub = with_backend(scenario, "stub")
-    assert isinstance(stub.backend, DriverStub) and not isinstance(stub.test_bed, ForceClamp)
+    with pytest.raises(ValueError, match=r"ForceClamp test bed .* --set 'test_bed=!Free \{\}'") as error:
+        with_backend(scenario, "stub")
+    assert "\n" not in str(error.value)
+    freed = with_backend(apply_overrides(scenario, ["test_bed=!Free {}"]), "stub")
+    assert isinstance(freed.backend, DriverStub) and not isinstance(freed.test_bed, ForceClamp)
 
 
 def test_metrics():

@@ -57,7 +57,8 @@ def test_builtin_scenario_is_a_linear_stage_on_the_simulated_device(scenario):
     assert base.controller.friction_estimate == base.backend.friction  # the estimate is the truth
     with pytest.raises(ValueError, match="LinearStage test bed needs the SimulatedDevice"):
         Scenario(backend=DriverStub(), test_bed=LinearStage()).validate()
-    assert not isinstance(with_backend(base, "stub").test_bed, LinearStage)
+    with pytest.raises(ValueError, match="LinearStage test bed needs the simulated plant"):
+        with_backend(base, "stub")
 
 
 def test_linear_stage_yaml_tag_and_validation(tmp_path):
