@@ -4,6 +4,7 @@
 """
 
 import gc
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -11,7 +12,7 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import InitializeParams, Simulator
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -48,11 +49,23 @@ class SimulationLog:
     time: np.ndarray  # s
     signals: dict[str, np.ndarray]  # name -> (N, size) array, see build_scenario for the names
     wall_time_s: float
+    interrupted: bool = False  # True: the run was stopped (Ctrl-C) before its end; the log ends where it stopped
 
     @property
     def realtime_factor(self) -> float:
         """Simulated seconds per wall-clock second."""
         return float(self.time[-1] / self.wall_time_s) if self.wall_time_s > 0 else float("inf")
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C (or a KeyboardInterrupt from a monitor); `log` holds it up to then.
+
+    A KeyboardInterrupt, so that a caller that does not look for the partial log stops as before.
+    """
+
+    def __init__(self, log: SimulationLog):
+        super().__init__(f"interrupted at t = {log.time[-1]:g} s")
+        self.log = log
 
 
 class _SineForce(LeafSystem):
@@ -171,15 +184,24 @@ def initial_context(built: BuiltScenario):
     return context
 
 
-def simulate(name: str, scenario: Scenario, *, duration: float | None = None, meshcat=None) -> SimulationLog:
-    """Runs the scenario (for `duration` s, default the scenario's) and returns its log."""
+def simulate(name: str, scenario: Scenario, *, duration: float | None = None, meshcat=None,
+             monitor=None) -> SimulationLog:
+    """Runs the scenario (for `duration` s, default the scenario's) and returns its log.
+
+    monitor: called as monitor(context) after every step. A KeyboardInterrupt, from Ctrl-C or raised by
+    the monitor, stops the run: SimulationInterrupted is raised with the log up to the time reached.
+    """
+    end = scenario.duration if duration is None else duration
+    if not (isinstance(end, (int, float)) and math.isfinite(end) and end > 0):
+        raise ValueError(f"duration must be a positive finite number of seconds (got {end!r})")
     built = build_scenario(name, scenario, meshcat)
     context = initial_context(built)
     simulator = Simulator(built.diagram, context)
     if meshcat is not None:
         simulator.set_target_realtime_rate(1.0)
+    if monitor is not None:
+        simulator.set_monitor(lambda step_context: monitor(step_context) or EventStatus.Succeeded())
     simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # done in initial_context
-    end = scenario.duration if duration is None else duration
     start = time.perf_counter()
     # The loop allocates many short-lived objects that reference counting frees; a cyclic collection
     # pass in the middle of it is pure overhead (about 6 % of a run).
@@ -187,6 +209,12 @@ def simulate(name: str, scenario: Scenario, *, duration: float | None = None, me
     gc.disable()
     try:
         simulator.AdvanceTo(end)
+    except KeyboardInterrupt:
+        # The loggers hold every tick published before the interrupt: keep them.
+        log = _collect(built, context, time.perf_counter() - start, interrupted=True)
+        if log.time.size == 0:
+            raise
+        raise SimulationInterrupted(log) from None
     finally:
         if collecting:
             gc.enable()
@@ -194,13 +222,13 @@ def simulate(name: str, scenario: Scenario, *, duration: float | None = None, me
     return _collect(built, context, wall)
 
 
-def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
-    signals = {}
-    times = None
-    for signal, logger in built.loggers.items():
-        data = logger.FindLog(context)
-        times = data.sample_times() if times is None else times
-        signals[signal] = data.data().T.copy()
+def _collect(built: BuiltScenario, context, wall: float, interrupted: bool = False) -> SimulationLog:
+    logs = {signal: logger.FindLog(context) for signal, logger in built.loggers.items()}
+    # An interrupt in the middle of a tick's publishes leaves some loggers one sample ahead: keep the
+    # ticks every logger has.
+    ticks = min(data.num_samples() for data in logs.values())
+    times = next(iter(logs.values())).sample_times()[:ticks]
+    signals = {signal: data.data()[:, :ticks].T.copy() for signal, data in logs.items()}
     mechanism, device = built.station.mechanism, built.device
     if mechanism is not None:
         plant = mechanism.plant
@@ -213,18 +241,32 @@ def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
         # A stub has no true state: the handle as measured.
         signals["handle_position"] = np.array([device.measured_handle_position(built.model, motors)
                                                for motors in signals["encoder_angle"]])
-    return SimulationLog(built.name, built.scenario, np.asarray(times), signals, wall)
+    return SimulationLog(built.name, built.scenario, np.asarray(times), signals, wall, interrupted)
+
+
+def saturated_fraction(current: np.ndarray, max_current: float) -> list[float]:
+    """Per motor, the fraction of ticks whose current command is at the amplifier's limit.
+
+    current: (N, motors) A, as logged; the motor current stage clips to +-max_current, so a saturated
+    tick holds the limit itself (the relative margin only absorbs rounding).
+    """
+    at_limit = np.abs(np.asarray(current)) >= max_current * (1 - 1e-9)
+    return at_limit.mean(axis=0).tolist()
 
 
 def summarize(log: SimulationLog) -> dict:
-    """The summary JSON of a run: scenario, duration, real-time factor, and the test bed's metrics
-    (its summarize)."""
+    """The summary JSON of a run: scenario, duration, real-time factor, whether it was interrupted, the
+    fraction of ticks each motor's current spent at the limit, and the test bed's metrics (its
+    summarize)."""
+    current = log.signals["motor_current"]
     out = {
         "scenario": log.name,
         "duration_s": float(log.time[-1]),
+        "interrupted": log.interrupted,
         "realtime_factor": log.realtime_factor,
         "backend": "sim" if isinstance(log.scenario.backend, SimulatedDevice) else "stub",
-        "max_abs_current_A": float(np.abs(log.signals["motor_current"]).max()),
+        "max_abs_current_A": float(np.abs(current).max()),
+        "saturated_fraction": saturated_fraction(current, log.scenario.controller.max_current),
         "fault": bool(log.signals["fault"].max() > 0),
     }
     out.update(log.scenario.test_bed.summarize(log.time, log.signals, log.scenario))

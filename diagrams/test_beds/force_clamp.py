@@ -62,13 +62,18 @@ class ForceClamp(TestBedBase):
         return {"sensor_force": sensor.get_output_port()}
 
     def summarize(self, time, signals, scenario) -> dict:
-        # The force displayed against the one asked for; undefined (null) for a run that ends before
-        # the force has settled.
-        return {
+        # The force displayed against the one asked for; undefined (null, with the reason beside it)
+        # for a run that ends before the force has settled.
+        settled = time[-1] >= FORCE_SETTLING_TIME
+        summary = {
             "desired_force_N": list(map(float, scenario.desired_force)),
             "force_error_N": (
                 metrics.force_error(time, signals["sensor_force"], signals["desired_force"],
                                     after=FORCE_SETTLING_TIME)
-                if time[-1] >= FORCE_SETTLING_TIME else None
+                if settled else None
             ),
         }
+        if not settled:
+            summary["force_error_note"] = (f"the run ends at {time[-1]:g} s, before the force settles at "
+                                           f"{FORCE_SETTLING_TIME:g} s; run longer for a force error")
+        return summary

@@ -40,15 +40,17 @@ def test_each_type_loads_from_its_tag_with_its_defaults(kind):
 
 
 @pytest.mark.parametrize("kind", TYPES, ids=lambda kind: kind.__name__)
-def test_a_test_bed_that_needs_the_plant_is_refused_on_a_stub_and_dropped_by_a_switch_to_it(kind):
+def test_a_test_bed_that_needs_the_plant_is_refused_on_a_stub_and_by_a_switch_to_it(kind):
     on_stub = Scenario(backend=DriverStub(), test_bed=kind())
     if kind.needs_plant:
         with pytest.raises(ValueError, match=f"{kind.__name__} test bed needs the SimulatedDevice"):
             on_stub.validate()
+        with pytest.raises(ValueError, match=f"{kind.__name__} test bed needs the simulated plant"):
+            with_backend(Scenario(test_bed=kind()).validate(), "stub")
     else:
         on_stub.validate()
-    switched = with_backend(Scenario(test_bed=kind()).validate(), "stub")
-    assert isinstance(switched.backend, DriverStub) and not switched.test_bed.needs_plant
+        switched = with_backend(Scenario(test_bed=kind()).validate(), "stub")
+        assert isinstance(switched.backend, DriverStub) and isinstance(switched.test_bed, kind)
 
 
 def held(test_bed, duration, gravity=True):
@@ -112,7 +114,8 @@ def test_the_hand_holds_a_body_at_its_start_and_reads_its_weight():
 
 BASE_SIGNALS = {"encoder_angle", "motor_current", "fault", "desired_force", "joint_torque", "joint_angle",
                 "handle_position"}
-BASE_SUMMARY = {"scenario", "duration_s", "realtime_factor", "backend", "max_abs_current_A", "fault"}
+BASE_SUMMARY = {"scenario", "duration_s", "interrupted", "realtime_factor", "backend", "max_abs_current_A",
+                "saturated_fraction", "fault"}
 
 
 @pytest.mark.parametrize("kind", TYPES, ids=lambda kind: kind.__name__)
@@ -140,8 +143,9 @@ def test_the_clamps_summary_is_the_force_error_once_settled():
     summary = ForceClamp().summarize(time, signals, scenario)
     assert summary == {"desired_force_N": [0.0, 2.0, 0.0], "force_error_N": pytest.approx(0.25)}
     short = time < 0.5
-    assert ForceClamp().summarize(time[short], {k: v[short] for k, v in signals.items()}, scenario)[
-        "force_error_N"] is None
+    early = ForceClamp().summarize(time[short], {k: v[short] for k, v in signals.items()}, scenario)
+    # Null, and the summary says why.
+    assert early["force_error_N"] is None and "before the force settles at 0.5 s" in early["force_error_note"]
 
 
 def test_the_hands_summary_is_the_largest_hand_force_per_axis_once_it_moves():

@@ -1,0 +1,42 @@
+"""simulate(): an interrupted run hands back its log so far; durations must end; saturation is counted."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.simulation.run import SimulationInterrupted, saturated_fraction, simulate, summarize
+
+
+def test_an_interrupt_hands_back_the_log_so_far_identical_to_a_run_that_short():
+    name, scenario = load_scenario("five-link-force-display")
+
+    def ctrl_c_at_a_quarter_second(context):
+        if context.get_time() >= 0.25 - 1e-9:
+            raise KeyboardInterrupt
+
+    with pytest.raises(SimulationInterrupted) as stopped:
+        simulate(name, scenario, duration=50.0, monitor=ctrl_c_at_a_quarter_second)
+    assert isinstance(stopped.value, KeyboardInterrupt)  # a caller that ignores the log stops as before
+    partial = stopped.value.log
+    assert partial.interrupted and partial.time[-1] == pytest.approx(0.25)
+    short = simulate(name, scenario, duration=0.25)
+    assert not short.interrupted
+    np.testing.assert_array_equal(partial.time, short.time)
+    for signal, values in short.signals.items():
+        np.testing.assert_array_equal(partial.signals[signal], values, err_msg=signal)
+    summary = summarize(partial)
+    assert summary["interrupted"] is True and summary["duration_s"] == pytest.approx(0.25)
+
+
+@pytest.mark.parametrize("duration", [math.inf, math.nan, 0.0, -1.0])
+def test_a_duration_that_would_not_end_is_refused(duration):
+    name, scenario = load_scenario("five-link-hold")
+    with pytest.raises(ValueError, match="positive finite"):
+        simulate(name, scenario, duration=duration)
+
+
+def test_saturated_fraction_counts_the_ticks_at_the_limit_per_motor():
+    current = np.array([[5.0, 0.0, -5.0], [4.99, 0.0, -5.0], [-5.0, 1.0, 5.0], [0.0, 0.0, 5.0]])
+    assert saturated_fraction(current, 5.0) == [0.5, 0.0, 1.0]
