@@ -6,8 +6,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from hapticsim.diagrams.app.cli_support import emit, vector_flag
+from hapticsim.diagrams.app.cli_support import check_outputs, emit, vector_flag
 from hapticsim.diagrams.app.progress import Progress
+from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.grid_file import load_grid
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings, calibrate_by_procedure
@@ -25,6 +26,11 @@ def cmd_calibrate(args) -> int:
         raise ValueError(f"--passive on is a counterweight mechanism, and the {device.name} device has none")
     params = device.load_parameters(args.params)
     out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
+    check_outputs(out_file=out)
+    if args.resume and args.overwrite:
+        raise ValueError("--resume continues the calibration in --out and --overwrite replaces it: give one")
+    if not args.resume and not args.overwrite:
+        _refuse_to_replace(Path(out))
     progress = Progress()
     if args.method == "model":
         if args.resume or args.workers != 1 or args.passive == "on":
@@ -36,6 +42,26 @@ def cmd_calibrate(args) -> int:
         grid = _calibrate_by_procedure(args, params, out, progress)
     progress(f"{grid.valid_count} valid vertices of {int(np.prod(grid.shape))}; wrote {out}")
     return emit(_grid_info(grid) | {"file": str(out)}, None)
+
+
+def _refuse_to_replace(out: Path) -> None:
+    """Refuses to write over what would be costly to lose: a procedure calibration (up to an hour on the
+    full delta grid, finished or not) or a file that is not a grid at all. A model grid takes seconds to
+    remake, so it is replaced."""
+    if not out.exists():
+        return
+    try:
+        grid = load_grid(out)
+    except InputFileError:
+        raise ValueError(f"{out} exists and is not a readable calibration grid; give --overwrite to replace it, "
+                         "or another --out") from None
+    if grid.method != "procedure":
+        return
+    pending = int((~grid.done).sum())
+    state = f"an interrupted procedure calibration ({pending} vertices still to do)" if pending else \
+        "a complete procedure calibration"
+    raise ValueError(f"{out} holds {state} with {grid.valid_count} valid vertices; rerun with --resume to "
+                     "continue it, or with --overwrite to start anew and replace it")
 
 
 def _calibrate_by_procedure(args, params, out, progress):
@@ -99,8 +125,10 @@ def cmd_grid_study(args) -> int:
         vector_flag(args.spacings, len(args.spacings.split(",")), "--spacings"))
     if min(spacings) <= 0:
         raise ValueError(f"--spacings must be positive (got {list(spacings)})")
+    out = Path(args.out or "out/grid-study")
+    check_outputs(out_dir=out, json_path=args.json)
     result = grid_study(params, spacings, progress=Progress(), device=args.device)
-    figure = Path(args.out or "out/grid-study") / "grid_study.png"
+    figure = out / "grid_study.png"
     plot_grid_study(result, figure)
     result["figure"] = str(figure)
     return emit(result, args.json)

@@ -11,6 +11,7 @@ import os
 import sys
 
 from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid, cmd_grid_study
+from hapticsim.diagrams.app.cli_support import seconds
 from hapticsim.diagrams.app.device_commands import cmd_inspect, cmd_params, cmd_simulate, cmd_view
 from hapticsim.diagrams.app.study_commands import (
     cmd_bench,
@@ -52,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     view = commands.add_parser("view", help="show the mechanism in Meshcat, with angle sliders")
     view.add_argument("device", choices=DEVICES)
     view.add_argument("--params", help="YAML parameter file overriding the defaults")
-    view.add_argument("--duration", type=float, help="close after this many seconds (default: Ctrl-C)")
+    view.add_argument("--duration", type=seconds, help="close after this many seconds (default: Ctrl-C)")
     view.set_defaults(run=cmd_view)
 
     simulate = commands.add_parser("simulate", help="run a scenario; write its log, figure and summary")
@@ -60,10 +61,11 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--set", action="append", metavar="KEY=VALUE",
                           help="override a scenario field, e.g. controller.inertia=true (repeatable)")
     simulate.add_argument("--backend", choices=("sim", "stub"), help="station back-end (default: the scenario's)")
-    simulate.add_argument("--duration", type=float, help="simulated seconds (default: the scenario's)")
+    simulate.add_argument("--duration", type=seconds, help="simulated seconds (default: the scenario's); Ctrl-C "
+                          "stops the run and still writes the log and summary up to then, marked interrupted")
     simulate.add_argument("--json", help="write the summary JSON here (default: OUT/NAME.json)")
     simulate.add_argument("--out", help="directory for the log and figure (default: out/NAME)")
-    simulate.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
+    simulate.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (its URL on stderr)")
     simulate.set_defaults(run=cmd_simulate)
 
     evaluate = commands.add_parser("evaluate", help="workspace, maximum force, bandwidth and resolution of a device")
@@ -111,15 +113,18 @@ def build_parser() -> argparse.ArgumentParser:
                            help="model: a static solve per vertex; procedure: drive the simulated device to "
                            "each vertex, hold it and record the motor torques (default: model)")
     calibrate.add_argument("--params", help="YAML parameter file overriding the defaults")
-    calibrate.add_argument("--out", help="grid file to write (default: out/DEVICE-grid-Dmm.npz)")
+    calibrate.add_argument("--out", help="grid file to write (default: out/DEVICE-grid-Dmm.npz); a model grid "
+                           "there is replaced, a procedure calibration (an hour's work) only with --overwrite")
     calibrate.add_argument("--passive", choices=("on", "off"), default="off",
                            help="procedure, delta: with the counterweight mechanism fitted (default off)")
     calibrate.add_argument("--resume", action="store_true",
                            help="procedure: continue the interrupted calibration in --out")
+    calibrate.add_argument("--overwrite", action="store_true",
+                           help="replace the procedure calibration, or the file that is not a grid, in --out")
     calibrate.add_argument("--workers", type=int, default=1, help="procedure: worker processes (default 1)")
-    calibrate.add_argument("--move-s", type=float, default=2.0, help="procedure: move to a vertex, s (default 2)")
-    calibrate.add_argument("--hold-s", type=float, default=1.0, help="procedure: hold at a vertex, s (default 1)")
-    calibrate.add_argument("--average-s", type=float, default=0.5,
+    calibrate.add_argument("--move-s", type=seconds, default=2.0, help="procedure: move to a vertex, s (default 2)")
+    calibrate.add_argument("--hold-s", type=seconds, default=1.0, help="procedure: hold at a vertex, s (default 1)")
+    calibrate.add_argument("--average-s", type=seconds, default=0.5,
                            help="procedure: average the end of the hold over this long, s (default 0.5)")
     calibrate.set_defaults(run=cmd_calibrate)
 

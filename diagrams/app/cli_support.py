@@ -1,10 +1,40 @@
-"""What every subcommand shares: reading vector flags and printing (and saving) its JSON result."""
+"""What every subcommand shares: reading vector and time flags, checking output paths before the work,
+and printing (and saving) its JSON result."""
 
+import argparse
 import json
+import math
 
 import numpy as np
 
-from hapticsim.diagrams.common.files import write_json
+from hapticsim.diagrams.common.files import check_writable_dir, check_writable_file, write_json
+
+
+def seconds(text: str) -> float:
+    """argparse type of a flag that is a duration: a positive finite number of seconds.
+
+    float() alone accepts "inf" and "1e400", and a run asked to last for ever never ends.
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds (got {text!r})") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number of seconds (got {text!r})")
+    return value
+
+
+def check_outputs(*, out_dir=None, out_file=None, json_path=None) -> None:
+    """Refuses, before any work, an output that could not be written when the work is done.
+
+    out_dir: the --out directory; out_file: the --out file; json_path: the --json file (None: not asked).
+    """
+    if out_dir is not None:
+        check_writable_dir(out_dir, "--out directory")
+    if out_file is not None:
+        check_writable_file(out_file, "--out file")
+    if json_path:
+        check_writable_file(json_path, "--json file")
 
 
 def vector_flag(text: str, count: int, name: str) -> np.ndarray:

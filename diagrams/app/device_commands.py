@@ -5,12 +5,12 @@ import sys
 
 from pydrake.geometry import Meshcat
 
-from hapticsim.diagrams.app.cli_support import vector_flag
+from hapticsim.diagrams.app.cli_support import check_outputs, vector_flag
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.outputs import save_run
-from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.diagrams.simulation.run import SimulationInterrupted, simulate
 
 
 def cmd_inspect(args) -> int:
@@ -40,16 +40,23 @@ def cmd_view(args) -> int:
 def cmd_simulate(args) -> int:
     name, scenario = load_scenario(args.scenario)
     scenario = with_backend(apply_overrides(scenario, args.set or []), args.backend)
-    if args.duration is not None and not args.duration > 0:
-        raise ValueError(f"--duration must be positive (got {args.duration})")
+    out = args.out or f"out/{name}"
+    check_outputs(out_dir=out, json_path=args.json)
     meshcat = None
     if args.meshcat:
         meshcat = Meshcat()
-        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+        # stderr: stdout carries the summary JSON alone, for a pipe.
+        print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr, flush=True)
     duration = args.duration or scenario.duration
     print(f"simulating {name} for {duration:g} s ...", file=sys.stderr, flush=True)
-    log = simulate(name, scenario, duration=duration, meshcat=meshcat)
-    out = args.out or f"out/{name}"
+    try:
+        log = simulate(name, scenario, duration=duration, meshcat=meshcat)
+    except SimulationInterrupted as stop:
+        log = stop.log
     summary = save_run(log, out, args.json)
     print(json.dumps(summary, indent=2))
+    if log.interrupted:
+        print(f"hapticsim: interrupted at t = {summary['duration_s']:g} s; the log and summary up to then are "
+              f"in {out}", file=sys.stderr)
+        return 130
     return 0

@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 from hapticsim.diagrams.app.bench import run_bench
-from hapticsim.diagrams.app.cli_support import emit
+from hapticsim.diagrams.app.cli_support import check_outputs, emit
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
 from hapticsim.diagrams.common.grid_file import load_grid
@@ -20,6 +20,7 @@ def cmd_optimize_passive(args) -> int:
     device = get_device(args.device)
     params = device.load_parameters(args.params)
     out = Path(args.out or f"out/optimize-passive-{args.device}")
+    check_outputs(out_dir=out, json_path=args.json)
     # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
     # counterbalance masses.
     if device.has_passive_compensation:
@@ -39,14 +40,17 @@ def cmd_optimize_passive(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    check_outputs(json_path=args.json)
     result = run_bench(progress=lambda line: print(line, file=sys.stderr, flush=True))
     return emit(result, args.json)
 
 
 def cmd_evaluate(args) -> int:
     get_device(args.device).load_parameters(args.params)  # refuse a bad file before any work
+    out = args.out or "out/evaluate"
+    check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
-    result = evaluate_five_link(args.params, settings, out_dir=args.out or "out/evaluate", progress=Progress())
+    result = evaluate_five_link(args.params, settings, out_dir=out, progress=Progress())
     return emit(result, args.json)
 
 
@@ -55,8 +59,10 @@ def cmd_experiment(args) -> int:
         return _delta_experiment(args)
     if args.grid or args.workers is not None:
         raise ValueError("--grid and --workers are options of the delta experiments")
+    out = args.out or "out/parasitic-force"
+    check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
-    result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
+    result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out,
                                  progress=Progress())
     return emit(result, args.json)
 
@@ -69,15 +75,18 @@ def _delta_experiment(args) -> int:
         settings.workers = args.workers
     if args.grid:
         load_grid(args.grid, device="delta")  # a clear error now rather than after the calibrations
+    out = args.out or f"out/{args.name}"
+    check_outputs(out_dir=out, json_path=args.json)
     run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
            else experiments.force_display_experiment)
-    result = run(args.out or f"out/{args.name}", settings, grid=args.grid, progress=Progress())
+    result = run(out, settings, grid=args.grid, progress=Progress())
     return emit(result, args.json)
 
 
 def cmd_report(args) -> int:
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     delta_settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
+    check_outputs(out_dir=args.out)
     page = build_report(args.out, settings, experiment_settings=delta_settings)
     print(f"report: {page}")
     return 0

@@ -1,5 +1,6 @@
 """`view delta`: the Delta-like device in Meshcat, posed by platform-position sliders."""
 
+import sys
 import time
 
 import numpy as np
@@ -26,7 +27,7 @@ def workspace_bounds(params: DeltaParameters) -> tuple[np.ndarray, np.ndarray]:
 
 
 def view_delta(params: DeltaParameters, duration: float | None = None, meshcat: Meshcat | None = None):
-    """Serves the device in Meshcat (prints the URL) until Ctrl-C or `duration` seconds.
+    """Serves the device in Meshcat (prints the URL on stderr: stdout stays free for results) until Ctrl-C or `duration` seconds.
 
     The sliders set the platform position (m) within the workspace's bounding box; the inverse
     kinematics sets every joint, so every loop is closed in each pose shown. A slider position the
@@ -46,7 +47,7 @@ def view_delta(params: DeltaParameters, duration: float | None = None, meshcat: 
     home = home_position(params)
     for name, lo, hi, value in zip(SLIDERS, lower, upper, home):
         meshcat.AddSlider(name, float(lo), float(hi), SLIDER_STEP_M, float(value))
-    print(f"Meshcat: {meshcat.web_url()}  (Ctrl-C to quit)", flush=True)
+    print(f"Meshcat: {meshcat.web_url()}  (Ctrl-C to quit)", file=sys.stderr, flush=True)
 
     shown = None
     start = time.monotonic()

@@ -1,5 +1,6 @@
 """`hapticsim view five-link`: the mechanism in Meshcat, posed by three angle sliders."""
 
+import sys
 import time
 
 import numpy as np
@@ -12,7 +13,7 @@ from hapticsim.diagrams.devices.five_link.plant import ACTUATED_JOINTS, add_five
 
 
 def view_five_link(params: FiveLinkParameters, duration: float | None = None, meshcat: Meshcat | None = None):
-    """Serves the device in Meshcat (prints the URL) until Ctrl-C or `duration` seconds.
+    """Serves the device in Meshcat (prints the URL on stderr: stdout stays free for results) until Ctrl-C or `duration` seconds.
 
     The sliders set theta1..theta3 within the joint limits; the passive joints follow, so the loop
     stays closed in every pose shown.
@@ -32,7 +33,7 @@ def view_five_link(params: FiveLinkParameters, duration: float | None = None, me
     for name, value in zip(ACTUATED_JOINTS, home):
         lo, hi = limits[name]
         meshcat.AddSlider(name, lo, hi, 0.005, value)
-    print(f"Meshcat: {meshcat.web_url()}  (Ctrl-C to quit)", flush=True)
+    print(f"Meshcat: {meshcat.web_url()}  (Ctrl-C to quit)", file=sys.stderr, flush=True)
 
     shown = None
     start = time.monotonic()
