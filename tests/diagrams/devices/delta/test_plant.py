@@ -167,7 +167,8 @@ def test_without_torque_the_platform_falls(params, sap):
 def test_view_shows_the_device_and_cleans_up_its_sliders(params, capsys):
     meshcat = Meshcat()
     view_delta(params, duration=0.3, meshcat=meshcat)
-    assert meshcat.web_url() in capsys.readouterr().out
+    printed = capsys.readouterr()
+    assert meshcat.web_url() in printed.err and printed.out == ""  # a message: stderr, never stdout
     for body in ("platform", "upper_arm1", "forearm2"):
         assert meshcat.HasPath(f"/drake/visualizer/delta/{body}")
     with pytest.raises(RuntimeError):
@@ -182,7 +183,8 @@ def test_view_delta_shows_the_mechanism_and_returns(capsys):
 
     meshcat = Meshcat()
     view_delta(load_delta_parameters(), duration=0.3, meshcat=meshcat)
-    assert meshcat.web_url() in capsys.readouterr().out
+    printed = capsys.readouterr()
+    assert meshcat.web_url() in printed.err and printed.out == ""  # a message: stderr, never stdout
     assert meshcat.HasPath("/drake/visualizer/delta")
 
 
