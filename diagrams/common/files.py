@@ -41,6 +41,25 @@ def write_json(path, data) -> Path:
     return write_atomically(path, lambda tmp: tmp.write_text(json.dumps(data, indent=2) + "\n"))
 
 
+def _why_not_writable(directory: Path) -> str | None:
+    """Why no file could be made in directory (made first if missing), or None if one can."""
+    existing = directory
+    while not existing.exists() and existing.parent != existing:
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"{existing} is a file"
+    if not os.access(existing, os.W_OK | os.X_OK):
+        return f"no permission to write in {existing}"
+    # Some file systems (/proc, /sys) grant write permission and still refuse every new file: try one.
+    try:
+        fd, probe = tempfile.mkstemp(dir=existing, prefix=".hapticsim-check.")
+    except OSError as error:
+        return f"{existing} accepts no new file ({error.strerror or error})"
+    os.close(fd)
+    os.unlink(probe)
+    return None
+
+
 def check_writable_dir(path, what: str = "output directory") -> Path:
     """Refuses (ValueError naming the path and the reason) a directory that cannot be made or written.
 
@@ -50,22 +69,9 @@ def check_writable_dir(path, what: str = "output directory") -> Path:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ValueError(f"{what} {path} is an existing file, not a directory")
-    existing = path
-    while not existing.exists():
-        if existing.parent == existing:
-            break
-        existing = existing.parent
-    if existing.exists() and not existing.is_dir():
-        raise ValueError(f"{what} {path} cannot be made: {existing} is a file")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise ValueError(f"{what} {path} cannot be written: no permission to write in {existing}")
-    # Some file systems (/proc, /sys) grant write permission and still refuse every new file: try one.
-    try:
-        fd, probe = tempfile.mkstemp(dir=existing, prefix=".hapticsim-check.")
-    except OSError as error:
-        raise ValueError(f"{what} {path} cannot be written: {error.strerror or error} in {existing}") from None
-    os.close(fd)
-    os.unlink(probe)
+    reason = _why_not_writable(path)
+    if reason:
+        raise ValueError(f"{what} {path} cannot be written: {reason}")
     return path
 
 
@@ -74,7 +80,7 @@ def check_writable_file(path, what: str = "output file") -> Path:
     path = Path(path)
     if path.is_dir():
         raise ValueError(f"{what} {path} is a directory")
-    if path.name in ("", ".", ".."):
-        raise ValueError(f"{what} {path!s} names no file")
-    check_writable_dir(path.parent, f"the directory of {what} {path}")
+    reason = _why_not_writable(path.parent)
+    if reason:
+        raise ValueError(f"{what} {path} cannot be written: {reason}")
     return path
