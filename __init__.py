@@ -20,7 +20,8 @@ It names the few entry points a notebook or a script needs; everything else live
 Names: `__version__`; `devices` (the package of device models and their registry); `Scenario`,
 `ControllerConfig`, `load_scenario(name_or_path) -> (name, Scenario)`, `builtin_scenario_names()`;
 `build_diagram(name, scenario) -> BuiltScenario` (its `.diagram`); `simulate(name, scenario,
-duration=None) -> SimulationLog`; `summarize(log) -> dict`.
+duration=None) -> SimulationLog`; `summarize(log) -> dict`; `SimulationInterrupted` (a KeyboardInterrupt
+from Ctrl-C during simulate, with the partial log as `.log`).
 """
 
 import importlib
@@ -41,6 +42,7 @@ _EXPORTS = {
     "simulate": ("hapticsim.diagrams.simulation.run", "simulate"),
     "summarize": ("hapticsim.diagrams.simulation.run", "summarize"),
     "SimulationLog": ("hapticsim.diagrams.simulation.run", "SimulationLog"),
+    "SimulationInterrupted": ("hapticsim.diagrams.simulation.run", "SimulationInterrupted"),
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -25,6 +25,7 @@ def test_names_are_the_library_objects():
     assert hapticsim.simulate is run.simulate
     assert hapticsim.summarize is run.summarize
     assert hapticsim.SimulationLog is run.SimulationLog
+    assert hapticsim.SimulationInterrupted is run.SimulationInterrupted
     assert hapticsim.load_scenario is scenario.load_scenario
     assert hapticsim.builtin_scenario_names is scenario.builtin_scenario_names
     assert hapticsim.Scenario is scenario.Scenario
