@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 from hapticsim.diagrams.app.bench import run_bench
-from hapticsim.diagrams.app.cli_support import emit, load_grid_warning, refuse_given
+from hapticsim.diagrams.app.cli_support import check_outputs, emit, load_grid_warning, refuse_given
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
 from hapticsim.diagrams.devices import get_device
@@ -23,6 +23,7 @@ def cmd_optimize_passive(args) -> int:
     progress = Progress()
     params = device.load_parameters(args.params)
     out = Path(args.out or f"out/optimize-passive-{args.device}")
+    check_outputs(out_dir=out, json_path=args.json)
     # A device with a counterweight mechanism optimizes its force f_n; the five-link device its
     # counterbalance masses.
     if device.has_passive_compensation:
@@ -42,14 +43,17 @@ def cmd_optimize_passive(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    check_outputs(json_path=args.json)
     result = run_bench(progress=lambda line: print(line, file=sys.stderr, flush=True))
     return emit(result, args.json)
 
 
 def cmd_evaluate(args) -> int:
     get_device(args.device).load_parameters(args.params)  # refuse a bad file before any work
+    out = args.out or "out/evaluate"
+    check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
-    result = evaluate_five_link(args.params, settings, out_dir=args.out or "out/evaluate", progress=Progress())
+    result = evaluate_five_link(args.params, settings, out_dir=out, progress=Progress())
     return emit(result, args.json)
 
 
@@ -57,8 +61,10 @@ def cmd_experiment(args) -> int:
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
     refuse_given(args, ["grid", "workers"], "the delta experiments")
+    out = args.out or "out/parasitic-force"
+    check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
-    result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=args.out or "out/parasitic-force",
+    result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out,
                                  progress=Progress())
     return emit(result, args.json)
 
@@ -71,15 +77,18 @@ def _delta_experiment(args) -> int:
         settings.workers = args.workers
     if args.grid:
         load_grid_warning(args.grid, device="delta")  # a clear error now rather than after the calibrations
+    out = args.out or f"out/{args.name}"
+    check_outputs(out_dir=out, json_path=args.json)
     run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
            else experiments.force_display_experiment)
-    result = run(args.out or f"out/{args.name}", settings, grid=args.grid, progress=Progress())
+    result = run(out, settings, grid=args.grid, progress=Progress())
     return emit(result, args.json)
 
 
 def cmd_report(args) -> int:
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     delta_settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
+    check_outputs(out_dir=args.out)
     page = build_report(args.out, settings, experiment_settings=delta_settings, quick=args.quick)
     print(f"report: {page}")
     return 0
