@@ -62,13 +62,6 @@ def refuse_given(args, names, applies_to: str) -> None:
         raise ValueError(f"{', '.join(given)} {'applies' if len(given) == 1 else 'apply'} only to {applies_to}")
 
 
-def positive(value, name: str):
-    """value unless it is given and not a positive number (zero, negative or NaN): ValueError naming the flag."""
-    if value is not None and not value > 0:
-        raise ValueError(f"{name} must be positive (got {value})")
-    return value
-
-
 def warn(message: str | None) -> None:
     """One line on stderr, if there is a message: the run goes on."""
     if message:

@@ -5,7 +5,7 @@ import sys
 
 from pydrake.geometry import Meshcat
 
-from hapticsim.diagrams.app.cli_support import check_outputs, load_grid_warning, positive, refuse_given, vector_flag
+from hapticsim.diagrams.app.cli_support import check_outputs, load_grid_warning, refuse_given, vector_flag
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
 from hapticsim.diagrams.scenarios.scenario import load_scenario
@@ -35,7 +35,7 @@ def cmd_params(args) -> int:
 
 def cmd_view(args) -> int:
     device = get_device(args.device)
-    device.view(device.load_parameters(args.params), duration=positive(args.duration, "--duration"))
+    device.view(device.load_parameters(args.params), duration=args.duration)  # a positive finite time: the flag's type
     return 0
 
 

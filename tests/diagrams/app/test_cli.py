@@ -39,7 +39,7 @@ def test_grid_query_takes_a_negative_position(five_link_grid):
     (("grid-study", "five-link", "--spacings", "-0.02,0.03"), "--spacings must be positive"),
     (("calibrate", "five-link", "--spacing", "-0.02"), "--spacing must be positive"),
     (("calibrate", "five-link", "--spac", "-0.02"), "--spacing must be positive"),  # an abbreviation
-    (("simulate", "five-link-hold", "--duration", "-1"), "--duration must be positive"),
+    (("simulate", "five-link-hold", "--duration", "-1"), "--duration: must be a positive finite number"),
     (("experiment", "force-display", "--workers", "-2"), "--workers must be at least 1"),
 ])
 def test_a_negative_value_reaches_the_check_that_refuses_it(argv, named):
@@ -57,8 +57,8 @@ def test_a_value_that_is_not_a_number_is_still_not_taken_for_one():
     (("optimize-passive", "five-link", "--vary-lever"), "--vary-lever applies only to a device with a counterweight"),
     (("optimize-passive", "delta", "--seed", "-1"), "--seed must be a non-negative integer"),
     (("inspect", "five-link", "--passive", "off"), "--passive applies only to a device with a counterweight"),
-    (("view", "five-link", "--duration=-3"), "--duration must be positive"),
-    (("view", "delta", "--duration", "0"), "--duration must be positive"),
+    (("view", "five-link", "--duration=-3"), "--duration: must be a positive finite number"),
+    (("view", "delta", "--duration", "0"), "--duration: must be a positive finite number"),
     (("calibrate", "five-link", "--move-s", "2"), "--move-s applies only to --method procedure"),
     (("calibrate", "delta", "--workers", "1", "--hold-s", "1", "--average-s", "0.5"),
      "--workers, --hold-s, --average-s apply only to --method procedure"),
