@@ -11,15 +11,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT
 
 
 class Driver(abc.ABC):
     """What a device driver provides: one encoder read and one current write per control period."""
 
     @abc.abstractmethod
-    def read_encoders(self) -> np.ndarray:
-        """Joint angles from the encoders (rad, joint side), one per motor."""
+    def read_encoders(self) -> np.ndarray | None:
+        """Joint angles from the encoders (rad, joint side), one per motor; None when no new reading came."""
 
     @abc.abstractmethod
     def write_currents(self, currents: np.ndarray) -> None:
@@ -77,10 +77,13 @@ class DriverStation(LeafSystem):
         - motor_current
         output_ports:
         - encoder_angle
+        - encoder_sample
 
     motor_current (A) and encoder_angle (rad, joint side), one entry per motor. The encoder output
     holds the last reading (read at initialization, then every period after the write), so the
-    controller sees a sampled signal exactly as from the simulated device.
+    controller sees a sampled signal exactly as from the simulated device. encoder_sample (1,) counts
+    the readings the driver delivered: a read that returns None keeps the angles and the count, which
+    is what the controller's watchdog sees.
 
     Args:
         driver: the Driver to talk to.
@@ -92,16 +95,26 @@ class DriverStation(LeafSystem):
         super().__init__()
         self._driver = driver
         self._current = self.DeclareVectorInputPort(MOTOR_CURRENT, num_motors)
-        state = self.DeclareDiscreteState(num_motors)
-        self.DeclareStateOutputPort(ENCODER_ANGLE, state)
+        self._num_motors = num_motors
+        self.DeclareStateOutputPort(ENCODER_ANGLE, self.DeclareDiscreteState(num_motors))
+        self.DeclareStateOutputPort(ENCODER_SAMPLE, self.DeclareDiscreteState(1))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._exchange)
         self.DeclareInitializationDiscreteUpdateEvent(self._first_read)
 
+    def _read(self, context, discrete_state):
+        angles = self._driver.read_encoders()
+        if angles is None:
+            return
+        if np.shape(angles) != (self._num_motors,):
+            raise ValueError(f"the driver read {np.shape(angles)} encoder values, expected {self._num_motors}")
+        discrete_state.set_value(0, angles)
+        discrete_state.set_value(1, [context.get_discrete_state(1).GetAtIndex(0) + 1.0])
+
     def _first_read(self, context, discrete_state):
-        discrete_state.set_value(0, self._driver.read_encoders())
+        self._read(context, discrete_state)
         return EventStatus.Succeeded()
 
     def _exchange(self, context, discrete_state):
         self._driver.write_currents(self._current.Eval(context))
-        discrete_state.set_value(0, self._driver.read_encoders())
+        self._read(context, discrete_state)
         return EventStatus.Succeeded()

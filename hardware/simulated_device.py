@@ -17,10 +17,10 @@ import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import Frame, Joint
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
-from pydrake.systems.primitives import LinearSystem, MatrixGain
+from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, MatrixGain
 from pydrake.systems.sensors import RotaryEncoders
 
-from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
 from hapticsim.systems.compensation.friction import FrictionModel, FrictionParameters
 
 
@@ -185,8 +185,16 @@ def make_simulated_device(
     encoders = builder.AddNamedSystem("encoders", RotaryEncoders(nq + nv, q_rows, ticks))
     builder.Connect(state, encoders.get_input_port())
 
+    # A simulated encoder never misses a reading: its sample count advances every control period
+    # (k at the k-th tick), a discrete integrator of a constant one.
+    one = builder.AddNamedSystem("one_sample_per_period", ConstantVectorSource([1.0]))
+    counter = builder.AddNamedSystem("encoder_sample_counter",
+                                     LinearSystem(A=[[1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]], time_period=control_period))
+    builder.Connect(one.get_output_port(), counter.get_input_port())
+
     builder.ExportInput(amplifier.get_input_port(), MOTOR_CURRENT)
     builder.ExportOutput(encoders.get_output_port(), ENCODER_ANGLE)
+    builder.ExportOutput(counter.get_output_port(), ENCODER_SAMPLE)
     builder.ExportOutput(state, SIMULATION_ONLY_PREFIX + "plant_state")
     builder.ExportOutput(amplifier.get_output_port(), SIMULATION_ONLY_PREFIX + "joint_torque")
     for signal, port in held.analysis_outputs.items():

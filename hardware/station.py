@@ -17,7 +17,7 @@ from hapticsim.hardware.simulated_device import (
     SimulatedDevice,
     make_simulated_device,
 )
-from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, check_station
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT, check_station
 
 Backend = Union[SimulatedDevice, DriverStub]
 
@@ -54,7 +54,8 @@ def make_station(
         builder = DiagramBuilder()
         system = builder.AddNamedSystem("driver", DriverStation(driver, num_motors, control_period))
         builder.ExportInput(system.get_input_port(), MOTOR_CURRENT)
-        builder.ExportOutput(system.get_output_port(), ENCODER_ANGLE)
+        builder.ExportOutput(system.GetOutputPort(ENCODER_ANGLE), ENCODER_ANGLE)
+        builder.ExportOutput(system.GetOutputPort(ENCODER_SAMPLE), ENCODER_SAMPLE)
         diagram = builder.Build()
         diagram.set_name("driver_stub")
         station = Station(diagram, None, driver)

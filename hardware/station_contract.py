@@ -7,6 +7,10 @@ connects by name and never learns which back-end it got.
 - output `encoder_angle` (rad), one entry per motor: the joint angle each motor's encoder measures,
   joint side: the motor-side count divided by the transmission's reduction, so it is quantized to
   2 pi / (counts_per_revolution * G). Sampled once per control period.
+- output `encoder_sample` (count), one entry: a number that changes with every new encoder reading
+  (the simulated device's advances every period; a driver's, with each reading its driver got). The
+  controller's watchdog trips when it stays the same: encoder_angle alone cannot tell a device held
+  still from a driver that stopped delivering.
 
 A simulated device may export further ports for analysis only (true state, force-sensor reading);
 their names start with SIMULATION_ONLY_PREFIX so that no controller can take one for a contract port.
@@ -16,6 +20,7 @@ from pydrake.systems.framework import System
 
 MOTOR_CURRENT = "motor_current"
 ENCODER_ANGLE = "encoder_angle"
+ENCODER_SAMPLE = "encoder_sample"
 SIMULATION_ONLY_PREFIX = "sim_"
 
 
@@ -35,7 +40,8 @@ def contract_ports(station: System) -> dict[str, tuple[str, int]]:
 
 def check_station(station: System, num_motors: int) -> None:
     """Raises ValueError unless station exports exactly the contract for num_motors motors."""
-    expected = {MOTOR_CURRENT: ("input", num_motors), ENCODER_ANGLE: ("output", num_motors)}
+    expected = {MOTOR_CURRENT: ("input", num_motors), ENCODER_ANGLE: ("output", num_motors),
+                ENCODER_SAMPLE: ("output", 1)}
     found = contract_ports(station)
     if found != expected:
         raise ValueError(f"station {station.get_name()!r} exports {found}, the contract is {expected}")

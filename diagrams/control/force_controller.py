@@ -1,9 +1,16 @@
 """The force-control diagram of any device (the five-link paper's Fig. 3), built from hapticsim.systems.
 
-    encoder_angle --+--> FilteredDerivative --> theta_dot, theta_ddot --+
+    encoder_angle --> ReadingGuard (holds the last finite reading) --+
+                    +--> FilteredDerivative --> theta_dot, theta_ddot --+
                     +--> ForceRendering (tau = T(theta) F) <-- desired_force
                     +--> DynamicsCompensator (N, M theta_ddot, friction) <+
-                         ForceRendering + DynamicsCompensator --> MotorCurrentStage --> motor_current, fault
+    encoder_sample, safety_enable, safety_stop --+
+                         SafetySupervisor (ForceRendering, compensation, desired_force)
+                                  --> MotorCurrentStage --> motor_current
+                         SafetySupervisor --> fault, safety_state, safety_cause, force_scale
+
+The supervisor takes the place of the torque sum (the compensators' sum stays an Adder when a grid
+adds its gravity): it needs the rendered torque apart to clamp the handle force (its docstring says why).
 
 The device enters as its controller-side model's callables (built from the device's parameters,
 never from the simulated plant), so the same diagram serves the five-link device (T = J^T) and the
@@ -17,15 +24,46 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder
 
 from hapticsim.diagrams.control.config import ControllerConfig
-from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT
 from hapticsim.systems.compensation.dynamics_compensator import DynamicsCompensator
 from hapticsim.systems.compensation.grid_compensator import GridCompensator
 from hapticsim.systems.control.filtered_derivative import FilteredDerivative
 from hapticsim.systems.control.force_rendering import ForceRendering
 from hapticsim.systems.control.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
+from hapticsim.systems.control.reading_guard import ReadingGuard
+from hapticsim.systems.control.safety_supervisor import SafetySupervisor
 
 DESIRED_FORCE = "desired_force"
 FAULT = "fault"
+SAFETY_ENABLE = "safety_enable"  # (1,) a rising edge above 0.5 enables (from DISABLED or a cleared FAULT)
+SAFETY_STOP = "safety_stop"  # (1,) above 0.5: a SOFTWARE fault
+SAFETY_OUTPUTS = ("safety_state", "safety_cause", "force_scale")  # the supervisor's state, cause, scale
+# A device that names no limits of its own gets these (N, m/s); see docs/safety.md.
+DEFAULT_FORCE_LIMIT_N = 30.0
+DEFAULT_SPEED_LIMIT_M_S = 3.0
+
+
+def _handle_speed(force_to_torque):
+    # T^T theta_dot is the handle's velocity for T = J^T and for T = (J_a^T)^+ (= J_a^+^T) alike.
+    def speed(theta, theta_dot):
+        return float(np.linalg.norm(np.asarray(force_to_torque(theta), dtype=float).T @ theta_dot))
+    return speed
+
+
+def _connect_supervisor(builder, supervisor, derivative, stage):
+    """The supervisor's remaining inputs and its outputs (its torque inputs are connected already)."""
+    builder.ConnectInput(DESIRED_FORCE, supervisor.GetInputPort("desired_force"))
+    builder.ConnectInput(ENCODER_ANGLE, supervisor.GetInputPort("joint_angle"))
+    builder.Connect(derivative.GetOutputPort("joint_velocity"), supervisor.GetInputPort("joint_velocity"))
+    builder.ExportInput(supervisor.GetInputPort("encoder_sample"), ENCODER_SAMPLE)
+    builder.ExportInput(supervisor.GetInputPort("enable"), SAFETY_ENABLE)
+    builder.ExportInput(supervisor.GetInputPort("stop"), SAFETY_STOP)
+    builder.Connect(supervisor.GetOutputPort("joint_torque"), stage.GetInputPort("joint_torque"))
+    builder.ExportOutput(stage.GetOutputPort("motor_current"), MOTOR_CURRENT)
+    # The supervisor's fault takes over from the stage's latch, which it never lets see a NaN.
+    builder.ExportOutput(supervisor.GetOutputPort("fault"), FAULT)
+    for output, port in zip(SAFETY_OUTPUTS, ("state", "cause", "force_scale")):
+        builder.ExportOutput(supervisor.GetOutputPort(port), output)
 
 
 def make_force_controller(
@@ -41,8 +79,15 @@ def make_force_controller(
     torque_constant,
     gear_ratio,
     grid_gravity: GridCompensator | None = None,
+    force_limit_N: float = DEFAULT_FORCE_LIMIT_N,
+    speed_limit_m_s: float = DEFAULT_SPEED_LIMIT_M_S,
 ) -> Diagram:
     """Inputs encoder_angle (n, rad), desired_force (3, N, base frame); outputs motor_current (n, A), fault.
+
+    Also inputs encoder_sample (1, the station's count; unconnected: no watchdog), safety_enable and
+    safety_stop (1 each; unconnected: off), and outputs safety_state, safety_cause (the SafetyState
+    and FaultCause values) and force_scale (1 each). force_limit_N and speed_limit_m_s are the
+    device's defaults for config.safety's zeros.
 
     A model callable may be None when its term is off; asking for a term the model cannot give is a
     ValueError naming it. grid_gravity, if given, compensates gravity in place of gravity_torque (the
@@ -69,32 +114,33 @@ def make_force_controller(
     )
     if grid_gravity is not None and not config.gravity:
         raise ValueError("a gravity grid needs controller.gravity on")
-    total = builder.AddNamedSystem("torque_sum", Adder(2 if grid_gravity is None else 3, n))
-    stage = builder.AddNamedSystem(
-        "motor_current_stage",
-        MotorCurrentStage(
-            torque_constant=np.asarray(torque_constant, dtype=float),
-            gear_ratio=np.asarray(gear_ratio, dtype=float),
-            max_current=config.max_current,
-            dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current),
-            period=config.period,
-        ),
-    )
-    builder.ExportInput(derivative.GetInputPort("joint_angle"), ENCODER_ANGLE)
-    builder.ConnectInput(ENCODER_ANGLE, rendering.GetInputPort("joint_angle"))
-    builder.ConnectInput(ENCODER_ANGLE, compensator.GetInputPort("joint_angle"))
+    K, G = np.asarray(torque_constant, dtype=float), np.asarray(gear_ratio, dtype=float)
+    supervisor = builder.AddNamedSystem("safety_supervisor", SafetySupervisor(
+        n, config.period, config.max_current * K * G, handle_speed=_handle_speed(force_to_torque),
+        **config.safety.resolved(force_limit_N, speed_limit_m_s)))
+    stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
+        torque_constant=K, gear_ratio=G, max_current=config.max_current,
+        dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
+    # The model runs on the guarded angles (a NaN would abort its plant); the supervisor reads the raw ones.
+    guard = builder.AddNamedSystem("reading_guard", ReadingGuard(n, config.period))
+    builder.ExportInput(guard.get_input_port(), ENCODER_ANGLE)
+    angles = guard.get_output_port()
+    for consumer in (derivative, rendering, compensator):
+        builder.Connect(angles, consumer.GetInputPort("joint_angle"))
     builder.ExportInput(rendering.GetInputPort("desired_force"), DESIRED_FORCE)
     builder.Connect(derivative.GetOutputPort("joint_velocity"), compensator.GetInputPort("joint_velocity"))
     builder.Connect(derivative.GetOutputPort("joint_acceleration"), compensator.GetInputPort("joint_acceleration"))
-    builder.Connect(rendering.GetOutputPort("joint_torque"), total.get_input_port(0))
-    builder.Connect(compensator.GetOutputPort("compensation_torque"), total.get_input_port(1))
-    if grid_gravity is not None:
+    builder.Connect(rendering.GetOutputPort("joint_torque"), supervisor.GetInputPort("rendering_torque"))
+    if grid_gravity is None:
+        builder.Connect(compensator.GetOutputPort("compensation_torque"), supervisor.GetInputPort("compensation_torque"))
+    else:
+        total = builder.AddNamedSystem("compensation_sum", Adder(2, n))
+        builder.Connect(compensator.GetOutputPort("compensation_torque"), total.get_input_port(0))
         builder.AddNamedSystem("grid_gravity_compensator", grid_gravity)
-        builder.ConnectInput(ENCODER_ANGLE, grid_gravity.get_input_port())
-        builder.Connect(grid_gravity.get_output_port(), total.get_input_port(2))
-    builder.Connect(total.get_output_port(), stage.GetInputPort("joint_torque"))
-    builder.ExportOutput(stage.GetOutputPort("motor_current"), MOTOR_CURRENT)
-    builder.ExportOutput(stage.GetOutputPort("fault"), FAULT)
+        builder.Connect(angles, grid_gravity.get_input_port())
+        builder.Connect(grid_gravity.get_output_port(), total.get_input_port(1))
+        builder.Connect(total.get_output_port(), supervisor.GetInputPort("compensation_torque"))
+    _connect_supervisor(builder, supervisor, derivative, stage)
     diagram = builder.Build()
     diagram.set_name(name)
     return diagram

@@ -12,15 +12,28 @@ from pydrake.common import RandomGenerator
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    Multiplexer,
+    TrajectorySource,
+    ZeroOrderHold,
+)
 from pydrake.trajectories import PiecewisePolynomial
 
-from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, FAULT
+from hapticsim.diagrams.control.force_controller import (
+    DESIRED_FORCE,
+    FAULT,
+    SAFETY_ENABLE,
+    SAFETY_OUTPUTS,
+    SAFETY_STOP,
+)
 from hapticsim.diagrams.devices import Device, DeviceMechanism, get_device
 from hapticsim.diagrams.scenarios.scenario import Scenario
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
-from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
+from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
 
 
 @dataclass
@@ -81,10 +94,32 @@ def _desired_force_source(scenario: Scenario):
     return TrajectorySource(PiecewisePolynomial.ZeroOrderHold([0.0, start, start + 1.0], samples))
 
 
-def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario:
+def _connect_commands(builder, station, controller, source, tap):
+    """Station readings and the desired force to the controller, through the tap if there is one; returns
+    the desired-force port the controller gets."""
+    if tap is None:
+        for port in (ENCODER_ANGLE, ENCODER_SAMPLE):
+            builder.Connect(station.GetOutputPort(port), controller.GetInputPort(port))
+        builder.Connect(source.get_output_port(), controller.GetInputPort(DESIRED_FORCE))
+        return source.get_output_port()
+    builder.AddNamedSystem("tap", tap)
+    for port in (ENCODER_ANGLE, ENCODER_SAMPLE):
+        builder.Connect(station.GetOutputPort(port), tap.GetInputPort(port))
+    builder.Connect(source.get_output_port(), tap.GetInputPort(DESIRED_FORCE))
+    for port in (ENCODER_ANGLE, ENCODER_SAMPLE, DESIRED_FORCE, SAFETY_ENABLE, SAFETY_STOP):
+        builder.Connect(tap.GetOutputPort(port), controller.GetInputPort(port))
+    return tap.GetOutputPort(DESIRED_FORCE)
+
+
+def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> BuiltScenario:
     """Composes station + controller + desired-force source + loggers for a scenario of any device.
 
-    Logged signals: encoder_angle (rad), motor_current (A), desired_force (N), fault; with the
+    tap, if given, is a system between them (a fault injector): inputs encoder_angle, encoder_sample
+    (from the station) and desired_force (from the source); outputs those three to the controller and
+    its safety_enable and safety_stop. The desired force logged is the one the controller gets.
+
+    Logged signals: encoder_angle (rad), motor_current (A), desired_force (N), fault, the safety
+    supervisor's safety_state and safety_cause (SafetyState and FaultCause values) and force_scale; with the
     simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), with a force
     clamp, a linear stage or an operator's hand sensor_force (N, the force the handle exerts on the
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
@@ -119,9 +154,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
     source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
-    builder.Connect(station.diagram.GetOutputPort(ENCODER_ANGLE), controller.GetInputPort(ENCODER_ANGLE))
     builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
-    builder.Connect(source.get_output_port(), controller.GetInputPort(DESIRED_FORCE))
+    commanded = _connect_commands(builder, station.diagram, controller, source, tap)
 
     def log(port, signal):
         # Log what the loop saw at each tick: a sample-and-hold taken with the tick's own updates, so
@@ -134,7 +168,12 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     log(station.diagram.GetOutputPort(ENCODER_ANGLE), "encoder_angle")
     log(controller.GetOutputPort(MOTOR_CURRENT), "motor_current")
     log(controller.GetOutputPort(FAULT), "fault")
-    log(source.get_output_port(), "desired_force")
+    # The supervisor's three scalars through one sample-and-hold and one logger (split in _collect).
+    safety = builder.AddNamedSystem("safety_mux", Multiplexer(len(SAFETY_OUTPUTS)))
+    for i, output in enumerate(SAFETY_OUTPUTS):
+        builder.Connect(controller.GetOutputPort(output), safety.get_input_port(i))
+    log(safety.get_output_port(), "safety")
+    log(commanded, "desired_force")
     if station.mechanism is not None:
         log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state"), "plant_state")
         log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "joint_torque"), "joint_torque")
@@ -171,9 +210,11 @@ def initial_context(built: BuiltScenario):
     return context
 
 
-def simulate(name: str, scenario: Scenario, *, duration: float | None = None, meshcat=None) -> SimulationLog:
-    """Runs the scenario (for `duration` s, default the scenario's) and returns its log."""
-    built = build_scenario(name, scenario, meshcat)
+def simulate(name: str, scenario: Scenario, *, duration: float | None = None, meshcat=None,
+             tap=None) -> SimulationLog:
+    """Runs the scenario (for `duration` s, default the scenario's) and returns its log (tap: see
+    build_scenario)."""
+    built = build_scenario(name, scenario, meshcat, tap=tap)
     context = initial_context(built)
     simulator = Simulator(built.diagram, context)
     if meshcat is not None:
@@ -201,6 +242,9 @@ def _collect(built: BuiltScenario, context, wall: float) -> SimulationLog:
         data = logger.FindLog(context)
         times = data.sample_times() if times is None else times
         signals[signal] = data.data().T.copy()
+    for i, signal in enumerate(SAFETY_OUTPUTS):
+        signals[signal] = signals["safety"][:, i : i + 1].copy()
+    del signals["safety"]
     mechanism, device = built.station.mechanism, built.device
     if mechanism is not None:
         plant = mechanism.plant
@@ -227,5 +271,17 @@ def summarize(log: SimulationLog) -> dict:
         "max_abs_current_A": float(np.abs(log.signals["motor_current"]).max()),
         "fault": bool(log.signals["fault"].max() > 0),
     }
+    out["safety"] = safety_summary(log.time, log.signals)
     out.update(log.scenario.test_bed.summarize(log.time, log.signals, log.scenario))
     return out
+
+
+def safety_summary(times: np.ndarray, signals: dict) -> dict:
+    """{state: the supervisor's state at the end, cause: the first fault's cause ("NONE" if none),
+    fault_time_s: the first period logged in FAULT (None if none)}."""
+    states, causes = signals["safety_state"][:, 0], signals["safety_cause"][:, 0]
+    faulted = np.flatnonzero(states == float(SafetyState.FAULT))
+    first = int(faulted[0]) if faulted.size else None
+    return {"state": SafetyState(int(states[-1])).name,
+            "cause": FaultCause(int(causes[first])).name if first is not None else "NONE",
+            "fault_time_s": float(times[first]) if first is not None else None}

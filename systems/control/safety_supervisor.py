@@ -165,6 +165,21 @@ class SafetySupervisor(LeafSystem):
         self.DeclareVectorOutputPort("force_scale", 1, self._calc_scale, prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("fault", 1, self._calc_fault, prerequisites_of_calc=depends)
 
+    @property
+    def force_limit(self) -> float:
+        """N, the handle force magnitude the command is clamped to."""
+        return self._force_limit
+
+    @property
+    def force_fault_limit(self) -> float:
+        """N, a commanded force above it is a FORCE fault."""
+        return self._force_fault
+
+    @property
+    def speed_limit(self) -> float:
+        """m/s, the handle speed threshold."""
+        return self._speed_limit
+
     def _x(self, context):
         return context.get_discrete_state(self._xd).value()
 

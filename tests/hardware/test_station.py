@@ -31,11 +31,12 @@ def stations():
 def test_both_backends_export_identical_contract_ports():
     sim, stub = stations()
     assert contract_ports(sim.diagram) == contract_ports(stub.diagram) == {
-        "motor_current": ("input", 3), "encoder_angle": ("output", 3)}
+        "motor_current": ("input", 3), "encoder_angle": ("output", 3), "encoder_sample": ("output", 1)}
     # The stub exports nothing else; the simulated device's extras are outputs marked simulation-only.
-    assert stub.diagram.num_input_ports() == 1 and stub.diagram.num_output_ports() == 1
+    assert stub.diagram.num_input_ports() == 1 and stub.diagram.num_output_ports() == 2
     extras = [sim.diagram.get_output_port(i).get_name() for i in range(sim.diagram.num_output_ports())]
-    assert all(name.startswith(SIMULATION_ONLY_PREFIX) for name in extras if name != "encoder_angle")
+    assert all(name.startswith(SIMULATION_ONLY_PREFIX) for name in extras
+               if name not in ("encoder_angle", "encoder_sample"))
     assert sim.diagram.num_input_ports() == 1
 
 
@@ -48,7 +49,49 @@ def test_controller_and_station_meet_only_on_contract_ports(backend):
     for (to_system, to_port), (from_system, from_port) in built.diagram.connection_map().items():
         if {to_system.get_name(), from_system.get_name()} == {station.get_name(), controller.get_name()}:
             links.add((from_system.get_output_port(from_port).get_name(), to_system.get_input_port(to_port).get_name()))
-    assert links == {("encoder_angle", "encoder_angle"), ("motor_current", "motor_current")}
+    assert links == {("encoder_angle", "encoder_angle"), ("encoder_sample", "encoder_sample"),
+                     ("motor_current", "motor_current")}
+
+
+@pytest.mark.parametrize("backend", ["sim", "stub"])
+def test_the_sample_count_advances_with_every_reading(backend):
+    sim, stub = stations()
+    station = sim if backend == "sim" else stub
+    from pydrake.systems.analysis import Simulator
+
+    context = station.diagram.CreateDefaultContext()
+    station.diagram.GetInputPort("motor_current").FixValue(context, np.zeros(3))
+    simulator = Simulator(station.diagram, context)
+    counts = []
+    for k in range(1, 11):
+        simulator.AdvanceTo((k - 0.5) * 1e-3)
+        counts.append(station.diagram.GetOutputPort("encoder_sample").Eval(context)[0])
+    np.testing.assert_array_equal(np.diff(counts), np.ones(9))
+
+
+class _StallingDriver(StubDriver):
+    """Delivers readings until `stall_after` of them, then none."""
+
+    def __init__(self, initial_angles, stall_after):
+        super().__init__(initial_angles)
+        self.stall_after = stall_after
+
+    def read_encoders(self):
+        return super().read_encoders() if self._reads < self.stall_after else None
+
+
+def test_the_driver_station_counts_only_the_readings_its_driver_delivered():
+    from pydrake.systems.analysis import Simulator
+
+    from hapticsim.hardware.driver_stub import DriverStation
+
+    station = DriverStation(_StallingDriver([0.1, 0.2, 0.3], stall_after=5), 3, 1e-3)
+    context = station.CreateDefaultContext()
+    station.GetInputPort("motor_current").FixValue(context, np.zeros(3))
+    simulator = Simulator(station, context)
+    simulator.AdvanceTo(0.0205)
+    assert station.GetOutputPort("encoder_sample").Eval(context)[0] == 5.0
+    np.testing.assert_allclose(station.GetOutputPort("encoder_angle").Eval(context), [0.1, 0.2, 0.3])
 
 
 def test_stub_driver_records_the_commands_the_controller_computes_from_scripted_encoders():
@@ -59,6 +102,8 @@ def test_stub_driver_records_the_commands_the_controller_computes_from_scripted_
     name, scenario = load_scenario("five-link-hold")
     scenario = with_backend(scenario, "stub")
     scenario.backend = DriverStub(encoder_script=script)
+    # The script jumps the handle 8.5 cm every period (85 m/s): the supervisor would brake for overspeed.
+    scenario.controller.safety.speed_limit_m_s = 1e6
     built = build_scenario(name, scenario)
     from pydrake.systems.analysis import InitializeParams, Simulator
 

@@ -9,6 +9,12 @@ from hapticsim.diagrams.control.grid_gravity import grid_gravity_compensator
 from hapticsim.diagrams.devices.delta.model import DeltaModel
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 
+# The supervisor's defaults (docs/safety.md). Force: above the force display's 6 N and the 8 N the
+# uncompensated platform weighs on the hand (the delta paper's experiments). Speed: far above the
+# operator's hand paths (below 0.1 m/s), as the five-link device's.
+FORCE_LIMIT_N = 20.0
+SPEED_LIMIT_M_S = 3.0
+
 
 def make_delta_controller(params: DeltaParameters, config: ControllerConfig, model: DeltaModel | None = None) -> Diagram:
     """Inputs encoder_angle (4, rad: alpha1, beta1, alpha2, beta2), desired_force (3, N); outputs
@@ -22,5 +28,5 @@ def make_delta_controller(params: DeltaParameters, config: ControllerConfig, mod
         "delta_controller", config, num_motors=4, force_to_torque=model.force_to_torque,
         gravity_torque=model.gravity_torque, mass_matrix=None, coriolis=None,
         reflected_inertia=model.rotor_inertia_reflected(), torque_constant=model.torque_constant,
-        gear_ratio=model.gear_ratio, grid_gravity=grid,
+        gear_ratio=model.gear_ratio, grid_gravity=grid, force_limit_N=FORCE_LIMIT_N, speed_limit_m_s=SPEED_LIMIT_M_S,
     )

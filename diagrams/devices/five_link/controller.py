@@ -11,6 +11,12 @@ from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 
 __all__ = ["DESIRED_FORCE", "FAULT", "make_five_link_controller"]
 
+# The supervisor's defaults (docs/safety.md). Force: above the Fig. 6 force sweep, which commands up to
+# twice each axis's saturation limit (25 N along y), so the paper's evaluation runs unclamped; the
+# paper's best continuous force is 14 N. Speed: above the free fall's 2.1 m/s (five-link-free-fall).
+FORCE_LIMIT_N = 30.0
+SPEED_LIMIT_M_S = 3.0
+
 
 def make_five_link_controller(
     params: FiveLinkParameters, config: ControllerConfig, model: FiveLinkModel | None = None
@@ -26,5 +32,5 @@ def make_five_link_controller(
         force_to_torque=lambda theta: model.jacobian(theta).T,
         gravity_torque=model.gravity_torque, mass_matrix=model.mass_matrix, coriolis=model.coriolis,
         reflected_inertia=model.rotor_inertia_reflected(), torque_constant=params.K, gear_ratio=params.G,
-        grid_gravity=grid,
+        grid_gravity=grid, force_limit_N=FORCE_LIMIT_N, speed_limit_m_s=SPEED_LIMIT_M_S,
     )

@@ -290,6 +290,9 @@ def force_sweep(
         force = np.zeros(3)
         force[index] = level
         name, sc = clamped_scenario(q, force, scenario=scenario, parameters=parameters)
+        # Fig. 6 is the paper's device clipping each channel at 5 A (the force turns as a motor
+        # saturates), not the supervisor's scaling that keeps the direction.
+        sc.controller.safety.scale_saturated = False
         log = simulate(name, sc, duration=duration)
         window = log.time > log.time[-1] - window_s
         vectors.append(log.signals["sensor_force"][window].mean(axis=0))

@@ -111,8 +111,8 @@ def test_the_hand_holds_a_body_at_its_start_and_reads_its_weight():
 
 
 BASE_SIGNALS = {"encoder_angle", "motor_current", "fault", "desired_force", "joint_torque", "joint_angle",
-                "handle_position"}
-BASE_SUMMARY = {"scenario", "duration_s", "realtime_factor", "backend", "max_abs_current_A", "fault"}
+                "handle_position", "safety_state", "safety_cause", "force_scale"}
+BASE_SUMMARY = {"scenario", "duration_s", "realtime_factor", "backend", "max_abs_current_A", "fault", "safety"}
 
 
 @pytest.mark.parametrize("kind", TYPES, ids=lambda kind: kind.__name__)
