@@ -12,6 +12,7 @@ import sys
 
 from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid, cmd_grid_study
 from hapticsim.diagrams.app.device_commands import cmd_inspect, cmd_params, cmd_simulate, cmd_view
+from hapticsim.diagrams.app.safety_commands import cmd_safety_check
 from hapticsim.diagrams.app.study_commands import (
     cmd_bench,
     cmd_evaluate,
@@ -138,6 +139,14 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--json", help="also write the results here")
     study.add_argument("--out", help="directory for the figure (default: out/grid-study)")
     study.set_defaults(run=cmd_grid_study)
+
+    safety = commands.add_parser("safety-check", help="inject faults into the simulated device: each detected, "
+                                 "with its cause and latency; then a fuzz (exit 1 if a case fails)")
+    safety.add_argument("device", choices=DEVICES)
+    safety.add_argument("--json", help="also write the results here")
+    safety.add_argument("--fuzz-ticks", type=int, default=100_000, help="control periods of the fuzz (default 100000)")
+    safety.add_argument("--seed", type=int, default=0, help="the fuzz's random seed")
+    safety.set_defaults(run=cmd_safety_check)
 
     bench = commands.add_parser("bench", help="benchmark the control loop and the closed-loop simulation")
     bench.add_argument("--json", help="also write the results here")

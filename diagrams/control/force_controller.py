@@ -50,6 +50,17 @@ def _handle_speed(force_to_torque):
     return speed
 
 
+def _accepted(force_to_torque):
+    # A model raises ValueError where the reading has no configuration (a delta's chains do not close).
+    def accepted(theta):
+        try:
+            force_to_torque(theta)
+        except ValueError:
+            return False
+        return True
+    return accepted
+
+
 def _connect_supervisor(builder, supervisor, derivative, stage):
     """The supervisor's remaining inputs and its outputs (its torque inputs are connected already)."""
     builder.ConnectInput(DESIRED_FORCE, supervisor.GetInputPort("desired_force"))
@@ -122,11 +133,12 @@ def make_force_controller(
         torque_constant=K, gear_ratio=G, max_current=config.max_current,
         dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
     # The model runs on the guarded angles (a NaN would abort its plant); the supervisor reads the raw ones.
-    guard = builder.AddNamedSystem("reading_guard", ReadingGuard(n, config.period))
+    guard = builder.AddNamedSystem("reading_guard", ReadingGuard(n, config.period, _accepted(force_to_torque)))
     builder.ExportInput(guard.get_input_port(), ENCODER_ANGLE)
-    angles = guard.get_output_port()
+    angles = guard.GetOutputPort("joint_angle")
     for consumer in (derivative, rendering, compensator):
         builder.Connect(angles, consumer.GetInputPort("joint_angle"))
+    builder.Connect(guard.GetOutputPort("reading_ok"), supervisor.GetInputPort("reading_ok"))
     builder.ExportInput(rendering.GetInputPort("desired_force"), DESIRED_FORCE)
     builder.Connect(derivative.GetOutputPort("joint_velocity"), compensator.GetInputPort("joint_velocity"))
     builder.Connect(derivative.GetOutputPort("joint_acceleration"), compensator.GetInputPort("joint_acceleration"))

@@ -1,9 +1,10 @@
-"""Keeps a non-finite encoder reading away from the controller-side model.
+"""Keeps a non-finite or impossible encoder reading away from the controller-side model.
 
 The model's kinematics and dynamics run on a MultibodyPlant, whose SetPositions aborts the process on
-a NaN: a glitching encoder would kill the controller before the safety supervisor could turn the
-force off. The supervisor reads the raw angles (and faults with cause NAN); everything that evaluates
-the model reads them through this guard.
+a NaN, and a closed chain's model raises where no configuration closes its loops: a glitching encoder
+would kill the controller before the safety supervisor could turn the force off. The supervisor reads
+the raw angles (a NaN faults it with cause NAN) and the guard's reading_ok (cause ENCODER); everything
+that evaluates the model reads the angles through this guard.
 """
 
 import math
@@ -23,33 +24,56 @@ class ReadingGuard(LeafSystem):
         - joint_angle
         output_ports:
         - joint_angle
+        - reading_ok
 
-    joint_angle: (n,) rad in and out. The output is the input whenever every entry is finite (the
-    same values, bit for bit), else the last input that was finite, sampled every `period` (the
-    initial value at initialization; zeros if even that was not finite).
+    joint_angle: (n,) rad in and out. The output is the input whenever it is good: every entry finite
+    and accepted(theta) true (the same values, bit for bit); else the last good input, sampled every
+    `period` (the initial value at initialization; zeros if even that was not good). reading_ok: (1,)
+    1.0 for a good input, 0.0 for one that is finite but not accepted (a non-finite one is the
+    supervisor's own NAN).
 
     Args:
         num_joints: n (>= 1).
         period: s, > 0, the control period.
+        accepted: theta -> bool, the model's test of a finite reading (None: every finite one).
     """
 
-    def __init__(self, num_joints, period):
+    def __init__(self, num_joints, period, accepted=None):
         super().__init__()
         n = positive_int("num_joints", num_joints)
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period must be positive and finite, got {period} s")
+        if accepted is not None and not callable(accepted):
+            raise ValueError(f"accepted must be a callable theta -> bool or None, got {accepted!r}")
+        self._accepted = accepted
         self._input = self.DeclareVectorInputPort("joint_angle", n)
         self._held = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._hold)
-        self.DeclareInitializationDiscreteUpdateEvent(self._hold)
+        self.DeclareInitializationDiscreteUpdateEvent(self._first_hold)
         self.DeclareVectorOutputPort("joint_angle", n, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()})
+        self.DeclareVectorOutputPort("reading_ok", 1, self._calc_ok, prerequisites_of_calc={self.all_input_ports_ticket()})
 
-    def _hold(self, context, discrete_state):
+    def _good(self, angles) -> bool:
+        return math.isfinite(angles.sum()) and (self._accepted is None or bool(self._accepted(angles)))
+
+    def _first_hold(self, context, discrete_state):
+        # Finite is all that is asked at initialization: the station's own first reading may not be in
+        # yet (a driver reads in its initialization event too), and the model must not be asked about
+        # that placeholder (the five-link model fixes its constant velocity map at its first query).
         angles = self._input.Eval(context)
         if math.isfinite(angles.sum()):
             discrete_state.get_mutable_vector(self._held).SetFromVector(angles)
 
+    def _hold(self, context, discrete_state):
+        angles = self._input.Eval(context)
+        if self._good(angles):
+            discrete_state.get_mutable_vector(self._held).SetFromVector(angles)
+
     def _calc(self, context, output):
         angles = self._input.Eval(context)
-        output.SetFromVector(angles if math.isfinite(angles.sum()) else context.get_discrete_state(self._held).value())
+        output.SetFromVector(angles if self._good(angles) else context.get_discrete_state(self._held).value())
+
+    def _calc_ok(self, context, output):
+        angles = self._input.Eval(context)
+        output.SetAtIndex(0, 0.0 if math.isfinite(angles.sum()) and not self._good(angles) else 1.0)

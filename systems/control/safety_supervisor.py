@@ -39,6 +39,7 @@ class FaultCause(IntEnum):
     VELOCITY = 3  # the handle speed beyond the threshold (brake)
     WATCHDOG = 4  # no new encoder sample for the watchdog time
     SOFTWARE = 5  # the stop input
+    ENCODER = 6  # a finite reading the device's model cannot take (no configuration closes its loops)
 
 
 # Discrete state layout.
@@ -67,6 +68,7 @@ class SafetySupervisor(LeafSystem):
         - encoder_sample (optional)
         - enable (optional)
         - stop (optional)
+        - reading_ok (optional)
         output_ports:
         - joint_torque
         - state
@@ -77,12 +79,16 @@ class SafetySupervisor(LeafSystem):
     rendering_torque: (n,) N*m, T(theta) F. compensation_torque: (n,) N*m, the compensators' sum.
     desired_force: (3,) N, F. joint_angle: (n,) rad. joint_velocity: (n,) rad/s (filtered).
     encoder_sample: (1,) count, a number that changes with every new encoder reading. enable, stop:
-    (1,) each, on above 0.5. An optional input left unconnected is off (no watchdog, no enable, no stop).
+    (1,) each, on above 0.5. reading_ok: (1,) below 0.5 for a reading the model cannot take
+    (ReadingGuard's). An optional input left unconnected is off (no watchdog, no enable, no stop, every
+    reading ok).
 
-    joint_torque: (n,) N*m, r (c rendering_torque + compensation_torque) j, where r is the ramp (1 when
-    ENABLED), c = min(1, force_limit / |F|) clamps the handle force keeping its direction and
-    j = min(1, min_i torque_limit_i / |tau_i|) scales the motors together keeping their command's
-    direction (when scale_saturated; else the current stage clips each channel). Zero in DISABLED and
+    joint_torque: (n,) N*m, r (c j rendering_torque + compensation_torque), where r is the ramp (1 when
+    ENABLED) and c = min(1, force_limit / |F|) clamps the handle force keeping its direction; when a
+    channel would exceed its torque_limit the rendered part is scaled by the largest j that keeps
+    every channel within its limit, compensation kept whole, so the displayed force keeps its
+    direction (when scale_saturated; else the current stage clips each channel). If the compensation
+    alone exceeds a limit, the whole command is scaled instead. Zero in DISABLED and
     FAULT, during ENABLING until the force is calm, and at once (direct feedthrough) for a non-finite
     input, a stop or a force beyond force_fault_limit. state: (1,) a SafetyState. cause: (1,) the
     FaultCause of the last fault (NONE when not faulted). force_scale: (1,) r c j, the factor on the
@@ -153,6 +159,7 @@ class SafetySupervisor(LeafSystem):
         self._sample = self.DeclareVectorInputPort("encoder_sample", 1)
         self._enable = self.DeclareVectorInputPort("enable", 1)
         self._stop = self.DeclareVectorInputPort("stop", 1)
+        self._reading_ok = self.DeclareVectorInputPort("reading_ok", 1)
         ramp = 1.0 if initial == SafetyState.ENABLED else 0.0
         self._xd = self.DeclareDiscreteState([float(initial), 0.0, ramp, 0.0, 0.0, 0.0, 0.0])
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
@@ -196,6 +203,8 @@ class SafetySupervisor(LeafSystem):
             total += self._sample.Eval(context)[0]
         if not math.isfinite(total):
             return FaultCause.NAN
+        if self._reading_ok.HasValue(context) and not self._reading_ok.Eval(context)[0] > 0.5:
+            return FaultCause.ENCODER
         if self._on(self._stop, context):
             return FaultCause.SOFTWARE
         if math.sqrt(force[0] * force[0] + force[1] * force[1] + force[2] * force[2]) > self._force_fault:
@@ -214,15 +223,30 @@ class SafetySupervisor(LeafSystem):
         magnitude = math.sqrt(force[0] * force[0] + force[1] * force[1] + force[2] * force[2])
         clamp = self._force_limit / magnitude if magnitude > self._force_limit else 1.0
         rendering, compensation = self._rendering.Eval(context), self._compensation.Eval(context)
-        tau = [ramp * (clamp * rendering[i] + compensation[i]) for i in range(self._n)]
+        shown = [ramp * clamp * rendering[i] for i in range(self._n)]
+        held = [ramp * compensation[i] for i in range(self._n)]
+        tau = [shown[i] + held[i] for i in range(self._n)]
         joint = 1.0
-        if self._scale_saturated:
-            for value, limit in zip(tau, self._torque_limit):
-                if abs(value) > limit:
-                    joint = min(joint, limit / abs(value))
-            if joint < 1.0:
-                tau = [value * joint for value in tau]
+        if self._scale_saturated and any(abs(t) > limit for t, limit in zip(tau, self._torque_limit)):
+            joint = self._joint_scale(shown, held)
+            if joint is None:  # the compensation alone saturates: scale it all, keeping the command's direction
+                joint = min(limit / abs(t) for t, limit in zip(tau, self._torque_limit) if t != 0.0)
+                tau = [t * joint for t in tau]
+            else:
+                tau = [joint * shown[i] + held[i] for i in range(self._n)]
         return tau, ramp * clamp * joint
+
+    def _joint_scale(self, shown, held):
+        """The largest j in [0, 1] with |j shown_i + held_i| <= limit_i on every channel (None if none):
+        the displayed force is scaled and keeps its direction, the compensation (which holds the
+        device, no force on the hand) is kept whole."""
+        joint = 1.0
+        for a, b, limit in zip(shown, held, self._torque_limit):
+            if abs(b) > limit:
+                return None
+            if abs(a + b) > limit:
+                joint = min(joint, (limit - b) / a if a > 0 else (-limit - b) / a)
+        return joint
 
     def _calc_torque(self, context, output):
         command = self._command(context)

@@ -89,6 +89,17 @@ def test_saturated_channels_are_scaled_together_where_a_per_channel_clip_turns_t
     assert out(system, context, "force_scale") == pytest.approx(0.6 / 0.7)
 
 
+def test_with_compensation_the_displayed_part_is_scaled_and_the_compensation_kept_whole():
+    system, context, _ = make()
+    force, compensation = np.array([2.0, 4.0, -1.0]), np.array([0.1, 0.2, -0.3])  # channels 2, 3: 0.9, -0.9 N*m
+    fix(system, context, force=force, compensation=compensation)
+    tau = out(system, context, "joint_torque")
+    assert np.all(np.abs(tau) <= LIMIT + 1e-15) and np.abs(tau).max() == pytest.approx(0.6)
+    displayed = np.linalg.solve(T, tau - compensation)
+    assert angle_deg(displayed, force) < 1e-6
+    np.testing.assert_allclose(displayed, out(system, context, "force_scale") * force, rtol=1e-12)
+
+
 def test_without_scaling_the_command_is_left_to_the_current_stage():
     system, context, _ = make(scale_saturated=False)
     fix(system, context, force=[2.0, 4.0, -1.0])

@@ -1,0 +1,124 @@
+"""The fuzz of `hapticsim safety-check`: random desired forces (NaN, inf, huge, ordinary, calm) and encoder
+glitches (NaN, inf, jumps, frozen readings) into a device's controller, tick by tick.
+
+The controller runs alone, as on the hardware loop (diagrams/app/bench.py does the same), with gravity
+compensation off: then every current is T(theta) F displayed, and the handle force it displays is the
+least-squares solution of T(theta) F = K G I, which is what the force limit bounds. Whenever the
+supervisor is in FAULT the fuzz toggles the enable input, so that it re-enables as soon as the cause
+has cleared and the command is calm; the ramp is short (RAMP_S) so that most ticks run enabled.
+"""
+
+import copy
+import math
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, SAFETY_ENABLE
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT
+from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
+
+RAMP_S = 0.02  # s
+FORCE_TOLERANCE = 0.05  # the displayed force may exceed the limit by this fraction (DAC rounding)
+_KINDS = ("calm", "ordinary", "huge", "nan", "inf")
+_KIND_P = (0.25, 0.45, 0.1, 0.1, 0.1)
+
+
+def _forces(rng, ticks, force_limit):
+    """(ticks, 3) N: segments of 1 to 300 ticks of one kind each."""
+    out = np.empty((ticks, 3))
+    k = 0
+    while k < ticks:
+        length = min(int(rng.integers(1, 301)), ticks - k)
+        kind = _KINDS[rng.choice(len(_KINDS), p=_KIND_P)]
+        direction = rng.normal(size=(length, 3))
+        direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+        if kind == "calm":
+            values = direction * rng.uniform(0.0, 0.15, size=(length, 1))
+        elif kind == "ordinary":
+            values = direction * rng.uniform(0.0, 1.5 * force_limit, size=(length, 1))
+        elif kind == "huge":
+            values = direction * 10.0 ** rng.uniform(3, 9, size=(length, 1))
+        else:
+            values = direction * rng.uniform(0.0, force_limit, size=(length, 1))
+            values[np.arange(length), rng.integers(0, 3, size=length)] = math.nan if kind == "nan" else math.inf
+        out[k: k + length] = values
+        k += length
+    return out
+
+
+def _readings(rng, ticks, home):
+    """(angles (ticks, n) rad, samples (ticks,)): a slow random walk near home with glitches."""
+    n = home.size
+    walk = np.clip(np.cumsum(rng.normal(0.0, 2e-5, size=(ticks, n)), axis=0), -0.1, 0.1)
+    angles = home + walk
+    draw = rng.uniform(size=ticks)
+    channel = rng.integers(0, n, size=ticks)
+    for low, high, value in ((0.0, 0.002, math.nan), (0.002, 0.004, math.inf), (0.004, 0.006, None)):
+        rows = np.flatnonzero((draw >= low) & (draw < high))
+        angles[rows, channel[rows]] = angles[rows, channel[rows]] + 0.5 if value is None else value
+    samples = np.arange(ticks, dtype=float)
+    for start in np.flatnonzero(rng.uniform(size=ticks) < 5e-4):  # frozen for 40 ticks: the watchdog's 30 ms
+        end = min(start + 40, ticks)
+        angles[start:end] = angles[start]
+        samples[start:end] = samples[start]
+    return angles, samples
+
+
+def run_fuzz(device_name: str, ticks: int = 100_000, seed: int = 0) -> dict:
+    """{ticks, max_current_A, current_limit_A, violations, faults_by_cause, force_limit_N, max_handle_force_N}."""
+    if ticks < 1:
+        raise ValueError(f"ticks must be at least 1, got {ticks}")
+    device = get_device(device_name)
+    _, scenario = load_scenario(device.hold_scenario)
+    config = copy.deepcopy(scenario.controller)
+    config.gravity, config.gravity_grid, config.inertia, config.coriolis, config.friction = False, "", False, False, False
+    config.safety.ramp_s = RAMP_S
+    params = device.load_parameters(scenario.parameters or None)
+    model = device.make_model(params)
+    controller = device.make_controller(params, config, model)
+    supervisor = controller.GetSubsystemByName("safety_supervisor")
+    K, G = device.motor_constants(params)
+    rng = np.random.default_rng(seed)
+    forces = _forces(rng, ticks, supervisor.force_limit)
+    home = device.motor_angles_at(params, device.home_configuration(params))
+    angles, samples = _readings(rng, ticks, np.asarray(home, dtype=float))
+
+    context = controller.CreateDefaultContext()
+    ports = {name: controller.GetInputPort(name) for name in (ENCODER_ANGLE, ENCODER_SAMPLE, DESIRED_FORCE, SAFETY_ENABLE)}
+    current_port = controller.GetOutputPort(MOTOR_CURRENT)
+    state_port, cause_port = controller.GetOutputPort("safety_state"), controller.GetOutputPort("safety_cause")
+    ports[ENCODER_ANGLE].FixValue(context, home)
+    ports[ENCODER_SAMPLE].FixValue(context, [0.0])
+    ports[DESIRED_FORCE].FixValue(context, np.zeros(3))
+    ports[SAFETY_ENABLE].FixValue(context, [0.0])
+    simulator = Simulator(controller, context)
+    simulator.Initialize()
+    h = config.period
+    max_current = max_force = 0.0
+    violations, faults = 0, {cause.name: 0 for cause in FaultCause if cause != FaultCause.NONE}
+    previous = SafetyState.ENABLED
+    for k in range(ticks):
+        ports[ENCODER_ANGLE].FixValue(context, angles[k])
+        ports[ENCODER_SAMPLE].FixValue(context, [samples[k]])
+        ports[DESIRED_FORCE].FixValue(context, forces[k])
+        ports[SAFETY_ENABLE].FixValue(context, [float(previous == SafetyState.FAULT and k % 2)])
+        current = current_port.Eval(context)
+        peak = float(np.abs(current).max())
+        force = 0.0
+        if peak > 0:
+            T = np.asarray(device.force_map(model, angles[k]), dtype=float)
+            force = float(np.linalg.norm(np.linalg.lstsq(T, K * G * current, rcond=None)[0]))
+        max_current, max_force = max(max_current, peak), max(max_force, force)
+        if peak > config.max_current or force > (1.0 + FORCE_TOLERANCE) * supervisor.force_limit:
+            violations += 1
+        simulator.AdvanceTo((k + 0.5) * h)  # exactly one control update per tick
+        state = SafetyState(int(state_port.Eval(context)[0]))
+        if state == SafetyState.FAULT and previous != SafetyState.FAULT:
+            faults[FaultCause(int(cause_port.Eval(context)[0])).name] += 1
+        previous = state
+    return {"ticks": ticks, "max_current_A": max_current, "current_limit_A": config.max_current,
+            "violations": violations, "faults_by_cause": faults, "force_limit_N": supervisor.force_limit,
+            "max_handle_force_N": max_force}
