@@ -270,7 +270,7 @@ class SafetySupervisor(LeafSystem):
             else:
                 x[_STALE] += 1.0
             # Compared in whole ticks, so that 0.03 s at 1 ms is 30 ticks whatever the rounding.
-            if cause == FaultCause.NONE and x[_STALE] >= round(self._watchdog / self._period):
+            if cause == FaultCause.NONE and x[_STALE] >= max(1, round(self._watchdog / self._period)):
                 cause = FaultCause.WATCHDOG
         if cause == FaultCause.NONE and self._handle_speed is not None and self._speed_limit < math.inf:
             speed = self._handle_speed(self._angle.Eval(context), self._velocity.Eval(context))

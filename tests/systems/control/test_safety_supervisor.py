@@ -149,6 +149,17 @@ def test_the_stop_input_is_a_software_fault_at_once():
     assert state(system, context) == (SafetyState.FAULT, FaultCause.SOFTWARE)
 
 
+def test_a_reading_the_model_rejects_is_an_encoder_fault_at_once():
+    system, context, simulator = make()
+    fix(system, context, force=[1.0, 0.0, 0.0], reading_ok=1.0)
+    assert np.any(out(system, context, "joint_torque") != 0.0)
+    system.GetInputPort("reading_ok").FixValue(context, [0.0])
+    np.testing.assert_array_equal(out(system, context, "joint_torque"), np.zeros(3))
+    step(simulator)
+    system.GetInputPort("reading_ok").FixValue(context, [1.0])
+    assert state(system, context) == (SafetyState.FAULT, FaultCause.ENCODER)
+
+
 def test_the_watchdog_trips_after_its_time_of_unchanged_samples_and_not_before():
     system, context, simulator = make()
     fix(system, context, force=[1.0, 0.0, 0.0], encoder_sample=0.0)
