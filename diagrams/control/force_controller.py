@@ -17,6 +17,7 @@ never from the simulated plant), so the same diagram serves the five-link device
 delta device with its redundant motors (T = (J_a^T)^+).
 """
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -43,22 +44,38 @@ DEFAULT_FORCE_LIMIT_N = 30.0
 DEFAULT_SPEED_LIMIT_M_S = 3.0
 
 
-def _handle_speed(force_to_torque):
-    # T^T theta_dot is the handle's velocity for T = J^T and for T = (J_a^T)^+ (= J_a^+^T) alike.
-    def speed(theta, theta_dot):
-        return float(np.linalg.norm(np.asarray(force_to_torque(theta), dtype=float).T @ theta_dot))
-    return speed
+class _LastForceMap:
+    """force_to_torque remembering its last result, so that rendering, guard and supervisor evaluate T once
+    per tick (each evaluation is tens of microseconds from Python)."""
 
+    def __init__(self, force_to_torque):
+        self._function, self._key, self._value, self._error = force_to_torque, None, None, None
 
-def _accepted(force_to_torque):
-    # A model raises ValueError where the reading has no configuration (a delta's chains do not close).
-    def accepted(theta):
+    def __call__(self, theta):
+        key = np.asarray(theta, dtype=float).tobytes()
+        if key != self._key:
+            self._value, self._error = None, None
+            try:
+                self._value = np.asarray(self._function(theta), dtype=float)
+            except ValueError as error:
+                self._error = error
+            self._key = key
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+    def handle_speed(self, theta, theta_dot) -> float:
+        # T^T theta_dot is the handle's velocity for T = J^T and for T = (J_a^T)^+ (= J_a^+^T) alike.
+        v = self(theta).T @ theta_dot
+        return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+    def accepted(self, theta) -> bool:
+        # A model raises ValueError where the reading has no configuration (a delta's chains do not close).
         try:
-            force_to_torque(theta)
+            self(theta)
         except ValueError:
             return False
         return True
-    return accepted
 
 
 def _connect_supervisor(builder, supervisor, derivative, stage):
@@ -113,7 +130,8 @@ def make_force_controller(
     builder = DiagramBuilder()
     derivative = builder.AddNamedSystem("filtered_derivative", FilteredDerivative(n, config.period,
                                                                                   config.derivative_cutoff_hz))
-    rendering = builder.AddNamedSystem("force_rendering", ForceRendering(force_to_torque, n))
+    force_map = _LastForceMap(force_to_torque)
+    rendering = builder.AddNamedSystem("force_rendering", ForceRendering(force_map, n))
     compensator = builder.AddNamedSystem(
         "dynamics_compensator",
         DynamicsCompensator(
@@ -127,13 +145,13 @@ def make_force_controller(
         raise ValueError("a gravity grid needs controller.gravity on")
     K, G = np.asarray(torque_constant, dtype=float), np.asarray(gear_ratio, dtype=float)
     supervisor = builder.AddNamedSystem("safety_supervisor", SafetySupervisor(
-        n, config.period, config.max_current * K * G, handle_speed=_handle_speed(force_to_torque),
+        n, config.period, config.max_current * K * G, handle_speed=force_map.handle_speed,
         **config.safety.resolved(force_limit_N, speed_limit_m_s)))
     stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
         torque_constant=K, gear_ratio=G, max_current=config.max_current,
         dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
     # The model runs on the guarded angles (a NaN would abort its plant); the supervisor reads the raw ones.
-    guard = builder.AddNamedSystem("reading_guard", ReadingGuard(n, config.period, _accepted(force_to_torque)))
+    guard = builder.AddNamedSystem("reading_guard", ReadingGuard(n, config.period, force_map.accepted))
     builder.ExportInput(guard.get_input_port(), ENCODER_ANGLE)
     angles = guard.GetOutputPort("joint_angle")
     for consumer in (derivative, rendering, compensator):

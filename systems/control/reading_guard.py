@@ -55,14 +55,14 @@ class ReadingGuard(LeafSystem):
         self.DeclareVectorOutputPort("reading_ok", 1, self._calc_ok, prerequisites_of_calc={self.all_input_ports_ticket()})
 
     def _good(self, angles) -> bool:
-        return math.isfinite(angles.sum()) and (self._accepted is None or bool(self._accepted(angles)))
+        return math.isfinite(sum(angles.tolist())) and (self._accepted is None or bool(self._accepted(angles)))
 
     def _first_hold(self, context, discrete_state):
         # Finite is all that is asked at initialization: the station's own first reading may not be in
         # yet (a driver reads in its initialization event too), and the model must not be asked about
         # that placeholder (the five-link model fixes its constant velocity map at its first query).
         angles = self._input.Eval(context)
-        if math.isfinite(angles.sum()):
+        if math.isfinite(sum(angles.tolist())):
             discrete_state.get_mutable_vector(self._held).SetFromVector(angles)
 
     def _hold(self, context, discrete_state):
@@ -76,4 +76,4 @@ class ReadingGuard(LeafSystem):
 
     def _calc_ok(self, context, output):
         angles = self._input.Eval(context)
-        output.SetAtIndex(0, 0.0 if math.isfinite(angles.sum()) and not self._good(angles) else 1.0)
+        output.SetAtIndex(0, 0.0 if math.isfinite(sum(angles.tolist())) and not self._good(angles) else 1.0)

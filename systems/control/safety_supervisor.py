@@ -196,12 +196,13 @@ class SafetySupervisor(LeafSystem):
     def _instant_cause(self, context) -> FaultCause:
         """The causes visible in this tick's inputs alone, most fundamental first."""
         force = self._force.Eval(context)
-        # A NaN or inf anywhere makes a sum non-finite: one test per input, cheap at 1 kHz.
-        total = (force.sum() + self._rendering.Eval(context).sum() + self._compensation.Eval(context).sum()
-                 + self._angle.Eval(context).sum() + self._velocity.Eval(context).sum())
+        # A NaN or inf anywhere makes the sum non-finite: one test for every input. Python's sum of a
+        # list is several times cheaper than numpy's on a few entries.
+        values = (force.tolist() + self._rendering.Eval(context).tolist() + self._compensation.Eval(context).tolist()
+                  + self._angle.Eval(context).tolist() + self._velocity.Eval(context).tolist())
         if self._sample.HasValue(context):
-            total += self._sample.Eval(context)[0]
-        if not math.isfinite(total):
+            values.append(self._sample.Eval(context)[0])
+        if not math.isfinite(sum(values)):
             return FaultCause.NAN
         if self._reading_ok.HasValue(context) and not self._reading_ok.Eval(context)[0] > 0.5:
             return FaultCause.ENCODER
