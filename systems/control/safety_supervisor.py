@@ -20,7 +20,8 @@ import math
 from enum import IntEnum
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import Value
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from hapticsim.systems.validation import positive_int
 
@@ -164,6 +165,11 @@ class SafetySupervisor(LeafSystem):
         self._xd = self.DeclareDiscreteState([float(initial), 0.0, ramp, 0.0, 0.0, 0.0, 0.0])
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         depends = {self.all_input_ports_ticket(), self.xd_ticket()}
+        # This tick's (instant cause, command): computed once for every output and the update.
+        self._verdict = self.DeclareCacheEntry(
+            description="verdict", value_producer=ValueProducer(allocate=lambda: Value[object](None),
+                                                                calc=self._calc_verdict),
+            prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("joint_torque", n, self._calc_torque, prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("state", 1, lambda c, o: o.SetAtIndex(0, self._x(c)[_STATE]),
                                      prerequisites_of_calc={self.xd_ticket()})
@@ -212,10 +218,14 @@ class SafetySupervisor(LeafSystem):
             return FaultCause.FORCE
         return FaultCause.NONE
 
+    def _calc_verdict(self, context, value):
+        cause = self._instant_cause(context)
+        value.set_value((cause, self._command(context) if cause == FaultCause.NONE else None))
+
     def _command(self, context):
-        """(torques, force scale), or None when the output is zero."""
+        """(torques, force scale), or None when the output is zero (the instant causes are clear)."""
         x = self._x(context)
-        if x[_STATE] not in _ACTIVE or self._instant_cause(context) != FaultCause.NONE:
+        if x[_STATE] not in _ACTIVE:
             return None
         ramp = x[_RAMP] if x[_STATE] == SafetyState.ENABLING else 1.0
         if ramp <= 0.0:
@@ -250,20 +260,20 @@ class SafetySupervisor(LeafSystem):
         return joint
 
     def _calc_torque(self, context, output):
-        command = self._command(context)
+        command = self._verdict.Eval(context)[1]
         output.SetFromVector(np.zeros(self._n) if command is None else command[0])
 
     def _calc_scale(self, context, output):
-        command = self._command(context)
+        command = self._verdict.Eval(context)[1]
         output.SetAtIndex(0, 0.0 if command is None else command[1])
 
     def _calc_fault(self, context, output):
-        faulted = self._x(context)[_STATE] == SafetyState.FAULT or self._instant_cause(context) != FaultCause.NONE
+        faulted = self._x(context)[_STATE] == SafetyState.FAULT or self._verdict.Eval(context)[0] != FaultCause.NONE
         output.SetAtIndex(0, 1.0 if faulted else 0.0)
 
     def _latched_cause(self, context, x) -> FaultCause:
         """This tick's cause, updating the watchdog's count in x."""
-        cause = self._instant_cause(context)
+        cause = self._verdict.Eval(context)[0]
         if self._sample.HasValue(context) and self._watchdog > 0:
             sample = self._sample.Eval(context)[0]
             if sample != x[_LAST_SAMPLE]:
