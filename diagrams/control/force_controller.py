@@ -1,15 +1,23 @@
 """The force-control diagram of any device (the five-link paper's Fig. 3), built from hapticsim.systems.
 
-    encoder_angle --+--> FilteredDerivative --> theta_dot, theta_ddot --+
+    encoder_angle --> ReadingGuard (holds the last finite reading) --+
+                    +--> FilteredDerivative --> theta_dot, theta_ddot --+
                     +--> ForceRendering (tau = T(theta) F) <-- desired_force
                     +--> DynamicsCompensator (N, M theta_ddot, friction) <+
-                         ForceRendering + DynamicsCompensator --> MotorCurrentStage --> motor_current, fault
+    encoder_sample, safety_enable, safety_stop --+
+                         SafetySupervisor (ForceRendering, compensation, desired_force)
+                                  --> MotorCurrentStage --> motor_current
+                         SafetySupervisor --> fault, safety_state, safety_cause, force_scale
+
+The supervisor takes the place of the torque sum (the compensators' sum stays an Adder when a grid
+adds its gravity): it needs the rendered torque apart to clamp the handle force (its docstring says why).
 
 The device enters as its controller-side model's callables (built from the device's parameters,
 never from the simulated plant), so the same diagram serves the five-link device (T = J^T) and the
 delta device with its redundant motors (T = (J_a^T)^+).
 """
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -17,15 +25,73 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder
 
 from hapticsim.diagrams.control.config import ControllerConfig
-from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT
 from hapticsim.systems.compensation.dynamics_compensator import DynamicsCompensator
 from hapticsim.systems.compensation.grid_compensator import GridCompensator
 from hapticsim.systems.control.filtered_derivative import FilteredDerivative
 from hapticsim.systems.control.force_rendering import ForceRendering
 from hapticsim.systems.control.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
+from hapticsim.systems.control.reading_guard import ReadingGuard
+from hapticsim.systems.control.safety_supervisor import SafetySupervisor
 
 DESIRED_FORCE = "desired_force"
 FAULT = "fault"
+SAFETY_ENABLE = "safety_enable"  # (1,) a rising edge above 0.5 enables (from DISABLED or a cleared FAULT)
+SAFETY_STOP = "safety_stop"  # (1,) above 0.5: a SOFTWARE fault
+SAFETY_OUTPUTS = ("safety_state", "safety_cause", "force_scale")  # the supervisor's state, cause, scale
+# A device that names no limits of its own gets these (N, m/s); see docs/safety.md.
+DEFAULT_FORCE_LIMIT_N = 30.0
+DEFAULT_SPEED_LIMIT_M_S = 3.0
+
+
+class _LastForceMap:
+    """force_to_torque remembering its last result, so that rendering, guard and supervisor evaluate T once
+    per tick (each evaluation is tens of microseconds from Python)."""
+
+    def __init__(self, force_to_torque):
+        self._function, self._key, self._value, self._error = force_to_torque, None, None, None
+
+    def __call__(self, theta):
+        key = np.asarray(theta, dtype=float).tobytes()
+        if key != self._key:
+            self._value, self._error = None, None
+            try:
+                self._value = np.asarray(self._function(theta), dtype=float)
+            except ValueError as error:
+                self._error = error
+            self._key = key
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+    def handle_speed(self, theta, theta_dot) -> float:
+        # T^T theta_dot is the handle's velocity for T = J^T and for T = (J_a^T)^+ (= J_a^+^T) alike.
+        v = self(theta).T @ theta_dot
+        return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+    def accepted(self, theta) -> bool:
+        # A model raises ValueError where the reading has no configuration (a delta's chains do not close).
+        try:
+            self(theta)
+        except ValueError:
+            return False
+        return True
+
+
+def _connect_supervisor(builder, supervisor, derivative, stage):
+    """The supervisor's remaining inputs and its outputs (its torque inputs are connected already)."""
+    builder.ConnectInput(DESIRED_FORCE, supervisor.GetInputPort("desired_force"))
+    builder.ConnectInput(ENCODER_ANGLE, supervisor.GetInputPort("joint_angle"))
+    builder.Connect(derivative.GetOutputPort("joint_velocity"), supervisor.GetInputPort("joint_velocity"))
+    builder.ExportInput(supervisor.GetInputPort("encoder_sample"), ENCODER_SAMPLE)
+    builder.ExportInput(supervisor.GetInputPort("enable"), SAFETY_ENABLE)
+    builder.ExportInput(supervisor.GetInputPort("stop"), SAFETY_STOP)
+    builder.Connect(supervisor.GetOutputPort("joint_torque"), stage.GetInputPort("joint_torque"))
+    builder.ExportOutput(stage.GetOutputPort("motor_current"), MOTOR_CURRENT)
+    # The supervisor's fault takes over from the stage's latch, which it never lets see a NaN.
+    builder.ExportOutput(supervisor.GetOutputPort("fault"), FAULT)
+    for output, port in zip(SAFETY_OUTPUTS, ("state", "cause", "force_scale")):
+        builder.ExportOutput(supervisor.GetOutputPort(port), output)
 
 
 def make_force_controller(
@@ -41,8 +107,15 @@ def make_force_controller(
     torque_constant,
     gear_ratio,
     grid_gravity: GridCompensator | None = None,
+    force_limit_N: float = DEFAULT_FORCE_LIMIT_N,
+    speed_limit_m_s: float = DEFAULT_SPEED_LIMIT_M_S,
 ) -> Diagram:
     """Inputs encoder_angle (n, rad), desired_force (3, N, base frame); outputs motor_current (n, A), fault.
+
+    Also inputs encoder_sample (1, the station's count; unconnected: no watchdog), safety_enable and
+    safety_stop (1 each; unconnected: off), and outputs safety_state, safety_cause (the SafetyState
+    and FaultCause values) and force_scale (1 each). force_limit_N and speed_limit_m_s are the
+    device's defaults for config.safety's zeros.
 
     A model callable may be None when its term is off; asking for a term the model cannot give is a
     ValueError naming it. grid_gravity, if given, compensates gravity in place of gravity_torque (the
@@ -57,7 +130,8 @@ def make_force_controller(
     builder = DiagramBuilder()
     derivative = builder.AddNamedSystem("filtered_derivative", FilteredDerivative(n, config.period,
                                                                                   config.derivative_cutoff_hz))
-    rendering = builder.AddNamedSystem("force_rendering", ForceRendering(force_to_torque, n))
+    force_map = _LastForceMap(force_to_torque)
+    rendering = builder.AddNamedSystem("force_rendering", ForceRendering(force_map, n))
     compensator = builder.AddNamedSystem(
         "dynamics_compensator",
         DynamicsCompensator(
@@ -69,32 +143,34 @@ def make_force_controller(
     )
     if grid_gravity is not None and not config.gravity:
         raise ValueError("a gravity grid needs controller.gravity on")
-    total = builder.AddNamedSystem("torque_sum", Adder(2 if grid_gravity is None else 3, n))
-    stage = builder.AddNamedSystem(
-        "motor_current_stage",
-        MotorCurrentStage(
-            torque_constant=np.asarray(torque_constant, dtype=float),
-            gear_ratio=np.asarray(gear_ratio, dtype=float),
-            max_current=config.max_current,
-            dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current),
-            period=config.period,
-        ),
-    )
-    builder.ExportInput(derivative.GetInputPort("joint_angle"), ENCODER_ANGLE)
-    builder.ConnectInput(ENCODER_ANGLE, rendering.GetInputPort("joint_angle"))
-    builder.ConnectInput(ENCODER_ANGLE, compensator.GetInputPort("joint_angle"))
+    K, G = np.asarray(torque_constant, dtype=float), np.asarray(gear_ratio, dtype=float)
+    supervisor = builder.AddNamedSystem("safety_supervisor", SafetySupervisor(
+        n, config.period, config.max_current * K * G, handle_speed=force_map.handle_speed,
+        **config.safety.resolved(force_limit_N, speed_limit_m_s)))
+    stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
+        torque_constant=K, gear_ratio=G, max_current=config.max_current,
+        dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
+    # The model runs on the guarded angles (a NaN would abort its plant); the supervisor reads the raw ones.
+    guard = builder.AddNamedSystem("reading_guard", ReadingGuard(n, config.period, force_map.accepted))
+    builder.ExportInput(guard.get_input_port(), ENCODER_ANGLE)
+    angles = guard.GetOutputPort("joint_angle")
+    for consumer in (derivative, rendering, compensator):
+        builder.Connect(angles, consumer.GetInputPort("joint_angle"))
+    builder.Connect(guard.GetOutputPort("reading_ok"), supervisor.GetInputPort("reading_ok"))
     builder.ExportInput(rendering.GetInputPort("desired_force"), DESIRED_FORCE)
     builder.Connect(derivative.GetOutputPort("joint_velocity"), compensator.GetInputPort("joint_velocity"))
     builder.Connect(derivative.GetOutputPort("joint_acceleration"), compensator.GetInputPort("joint_acceleration"))
-    builder.Connect(rendering.GetOutputPort("joint_torque"), total.get_input_port(0))
-    builder.Connect(compensator.GetOutputPort("compensation_torque"), total.get_input_port(1))
-    if grid_gravity is not None:
+    builder.Connect(rendering.GetOutputPort("joint_torque"), supervisor.GetInputPort("rendering_torque"))
+    if grid_gravity is None:
+        builder.Connect(compensator.GetOutputPort("compensation_torque"), supervisor.GetInputPort("compensation_torque"))
+    else:
+        total = builder.AddNamedSystem("compensation_sum", Adder(2, n))
+        builder.Connect(compensator.GetOutputPort("compensation_torque"), total.get_input_port(0))
         builder.AddNamedSystem("grid_gravity_compensator", grid_gravity)
-        builder.ConnectInput(ENCODER_ANGLE, grid_gravity.get_input_port())
-        builder.Connect(grid_gravity.get_output_port(), total.get_input_port(2))
-    builder.Connect(total.get_output_port(), stage.GetInputPort("joint_torque"))
-    builder.ExportOutput(stage.GetOutputPort("motor_current"), MOTOR_CURRENT)
-    builder.ExportOutput(stage.GetOutputPort("fault"), FAULT)
+        builder.Connect(angles, grid_gravity.get_input_port())
+        builder.Connect(grid_gravity.get_output_port(), total.get_input_port(1))
+        builder.Connect(total.get_output_port(), supervisor.GetInputPort("compensation_torque"))
+    _connect_supervisor(builder, supervisor, derivative, stage)
     diagram = builder.Build()
     diagram.set_name(name)
     return diagram
