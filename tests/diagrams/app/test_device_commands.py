@@ -41,14 +41,24 @@ def test_a_finished_simulate_is_not_marked_interrupted(tmp_path):
 
 
 def test_a_saturated_run_says_so(tmp_path):
-    result = run_cli("simulate", "five-link-force-display", "--set", "desired_force=[0,0,-1.0e6]",
+    result = run_cli("simulate", "five-link-force-display", "--set", "desired_force=[0,0,-100]",
                      "--set", "desired_force_start=0", "--duration", "0.3", "--out", tmp_path)
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
-    # A vertical force at this pose loads motors 2 and 3 only: they sit at the 5 A limit on every tick,
-    # motor 1 never does.
-    assert summary["saturated_fraction"] == [0.0, 1.0, 1.0]
+    # 100 N is clamped to the five-link device's force limit, and the supervisor scales the motor commands
+    # together to keep the force's direction: the binding channel (motor 3) sits at the 5 A limit on every
+    # tick, the others below it.
+    assert summary["saturated_fraction"] == [0.0, 0.0, 1.0]
     assert summary["max_abs_current_A"] == pytest.approx(5.0)
+    assert summary["safety"]["cause"] == "NONE"
+
+
+def test_an_absurd_force_is_a_fault_not_a_saturation(tmp_path):
+    result = run_cli("simulate", "five-link-force-display", "--set", "desired_force=[0,0,-1.0e6]",
+                     "--set", "desired_force_start=0", "--duration", "0.3", "--out", tmp_path)
+    summary = json.loads(result.stdout)
+    assert summary["safety"]["cause"] == "FORCE" and summary["max_abs_current_A"] == 0.0
+    assert summary["saturated_fraction"] == [0.0, 0.0, 0.0]
 
 
 def test_a_short_clamped_run_says_why_it_has_no_force_error(tmp_path):
