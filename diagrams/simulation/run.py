@@ -13,7 +13,13 @@ from pydrake.common import RandomGenerator
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import InitializeParams, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource, ZeroOrderHold
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    Multiplexer,
+    TrajectorySource,
+    ZeroOrderHold,
+)
 from pydrake.trajectories import PiecewisePolynomial
 
 from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, FAULT
@@ -22,6 +28,8 @@ from hapticsim.diagrams.scenarios.scenario import Scenario
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
+
+SAMPLE_AND_HOLD = "logged_sample"  # the ZeroOrderHold every logged signal goes through
 
 
 @dataclass
@@ -36,8 +44,15 @@ class BuiltScenario:
     device: Device
     model: object  # the device's controller-side model
     initial_configuration: np.ndarray  # in the device's own terms (see Device): five-link theta, delta P_e
-    loggers: dict = field(default_factory=dict)
+    logger: object = None  # the one VectorLogSystem of every logged signal, stacked
+    logged: dict[str, slice] = field(default_factory=dict)  # signal name -> its rows in the logger's data
     mechanism: DeviceMechanism | None = None  # the device in the simulated station's plant
+
+    def logged_signals(self, context) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """The logger's sample times (s) and each logged signal as an (N, size) array, in logging order."""
+        data = self.logger.FindLog(context)
+        rows = data.data()
+        return data.sample_times().copy(), {signal: rows[part].T.copy() for signal, part in self.logged.items()}
 
 
 @dataclass
@@ -136,29 +151,42 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
     builder.Connect(source.get_output_port(), controller.GetInputPort(DESIRED_FORCE))
 
-    def log(port, signal):
-        # Log what the loop saw at each tick: a sample-and-hold taken with the tick's own updates, so
-        # the log reads a state and never makes the controller chain recompute for the logger.
-        sample = builder.AddNamedSystem(f"sample_{signal}", ZeroOrderHold(period, port.size()))
-        builder.Connect(port, sample.get_input_port())
-        loggers[signal] = LogVectorOutput(sample.get_output_port(), builder, publish_period=period)
-
-    loggers = {}
-    log(station.diagram.GetOutputPort(ENCODER_ANGLE), "encoder_angle")
-    log(controller.GetOutputPort(MOTOR_CURRENT), "motor_current")
-    log(controller.GetOutputPort(FAULT), "fault")
-    log(source.get_output_port(), "desired_force")
+    ports = {
+        "encoder_angle": station.diagram.GetOutputPort(ENCODER_ANGLE),
+        "motor_current": controller.GetOutputPort(MOTOR_CURRENT),
+        "fault": controller.GetOutputPort(FAULT),
+        "desired_force": source.get_output_port(),
+    }
     if station.mechanism is not None:
-        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state"), "plant_state")
-        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "joint_torque"), "joint_torque")
-        for signal in scenario.test_bed.signals:  # the test bed's instruments
-            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + signal), signal)
-        if meshcat is not None:
-            MeshcatVisualizer.AddToBuilder(
+        for signal in ("plant_state", "joint_torque", *scenario.test_bed.signals):  # test bed's instruments
+            ports[signal] = station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + signal)
+    logger, logged = _add_logger(builder, ports, period)
+    if station.mechanism is not None and meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
                 builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
             )
     diagram = builder.Build()
-    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, loggers, mechanism)
+    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, logger, logged,
+                         mechanism)
+
+
+def _add_logger(builder: DiagramBuilder, ports: dict, period: float) -> tuple[object, dict[str, slice]]:
+    """One Multiplexer -> one ZeroOrderHold -> one logger for every signal: a pair of systems per signal
+    would cost each tick a hold update and a publish per signal (DESIGN.md fact 16).
+
+    The hold logs what the loop saw at each tick: a sample taken with the tick's own updates, so the
+    log reads a state and never makes the controller chain recompute for the logger.
+    """
+    sizes = [port.size() for port in ports.values()]
+    mux = builder.AddNamedSystem("logged_signals", Multiplexer(sizes))
+    logged, row = {}, 0
+    for k, (signal, port) in enumerate(ports.items()):
+        builder.Connect(port, mux.get_input_port(k))
+        logged[signal] = slice(row, row + sizes[k])
+        row += sizes[k]
+    sample = builder.AddNamedSystem(SAMPLE_AND_HOLD, ZeroOrderHold(period, row))
+    builder.Connect(mux.get_output_port(), sample.get_input_port())
+    return LogVectorOutput(sample.get_output_port(), builder, publish_period=period), logged
 
 
 def initial_context(built: BuiltScenario):
@@ -177,10 +205,9 @@ def initial_context(built: BuiltScenario):
     # Run the initialization events now (a driver's first encoder read, filters' first samples), so
     # the loggers' sample-and-holds can start from the signals' values at t = 0 rather than from zero.
     diagram.ExecuteInitializationEvents(context)
-    for signal in built.loggers:
-        sample = diagram.GetSubsystemByName(f"sample_{signal}")
-        sample_context = sample.GetMyMutableContextFromRoot(context)
-        sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
+    sample = diagram.GetSubsystemByName(SAMPLE_AND_HOLD)
+    sample_context = sample.GetMyMutableContextFromRoot(context)
+    sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
     return context
 
 
@@ -223,12 +250,8 @@ def simulate(name: str, scenario: Scenario, *, duration: float | None = None, me
 
 
 def _collect(built: BuiltScenario, context, wall: float, interrupted: bool = False) -> SimulationLog:
-    logs = {signal: logger.FindLog(context) for signal, logger in built.loggers.items()}
-    # An interrupt in the middle of a tick's publishes leaves some loggers one sample ahead: keep the
-    # ticks every logger has.
-    ticks = min(data.num_samples() for data in logs.values())
-    times = next(iter(logs.values())).sample_times()[:ticks]
-    signals = {signal: data.data()[:, :ticks].T.copy() for signal, data in logs.items()}
+    # One logger: an interrupt leaves every signal with the same ticks.
+    times, signals = built.logged_signals(context)
     mechanism, device = built.station.mechanism, built.device
     if mechanism is not None:
         plant = mechanism.plant

@@ -232,17 +232,14 @@ def staircase(
 
     name, sc = clamped_scenario(q, commanded[0] * unit, scenario=scenario, parameters=parameters)
     built = build_scenario(name, sc)
-    if "sensor_force" not in built.loggers:
+    if "sensor_force" not in built.logged:
         raise ValueError(f"scenario {name} has no force clamp, so no sensor to read a staircase")
     context = initial_context(built)
     ends = settle_s + dwell_s * np.arange(1, levels + 1)
     wall = _step_through(built, context, [level * unit for level in commanded], ends)
 
-    sensor = built.loggers["sensor_force"].FindLog(context)
-    t = sensor.sample_times()
-    force = sensor.data().T
-    current = built.loggers["motor_current"].FindLog(context).data().T
-    desired = built.loggers["desired_force"].FindLog(context).data().T
+    t, logged = built.logged_signals(context)
+    force, current, desired = logged["sensor_force"], logged["motor_current"], logged["desired_force"]
     step_A = dac_step_for(sc.controller.max_current, sc.controller.dac_bits)
     half_tick = 0.5 * sc.controller.period  # sample times are multiples of the period; compare safely
     measured, codes = [], []

@@ -6,7 +6,15 @@ import numpy as np
 import pytest
 
 from hapticsim.diagrams.scenarios.scenario import load_scenario
-from hapticsim.diagrams.simulation.run import SimulationInterrupted, saturated_fraction, simulate, summarize
+from hapticsim.diagrams.simulation.run import (
+    SimulationInterrupted,
+    build_scenario,
+    initial_context,
+    saturated_fraction,
+    simulate,
+    summarize,
+)
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, SIMULATION_ONLY_PREFIX
 
 
 def test_an_interrupt_hands_back_the_log_so_far_identical_to_a_run_that_short():
@@ -40,3 +48,25 @@ def test_a_duration_that_would_not_end_is_refused(duration):
 def test_saturated_fraction_counts_the_ticks_at_the_limit_per_motor():
     current = np.array([[5.0, 0.0, -5.0], [4.99, 0.0, -5.0], [-5.0, 1.0, 5.0], [0.0, 0.0, 5.0]])
     assert saturated_fraction(current, 5.0) == [0.5, 0.0, 1.0]
+
+
+@pytest.mark.parametrize("scenario_name", ["five-link-force-display", "delta-operator-hand"])
+def test_the_log_starts_with_the_signals_at_time_zero_each_in_its_own_size(scenario_name):
+    """The first row is what the loop sees at t = 0 (not a hold's zero), every signal has its port's width."""
+    name, scenario = load_scenario(scenario_name)
+    built = build_scenario(name, scenario)
+    context = initial_context(built)
+    station = built.station.diagram
+    station_context = station.GetMyContextFromRoot(context)
+    at_start = {"encoder_angle": station.GetOutputPort(ENCODER_ANGLE).Eval(station_context)}
+    for signal in ("plant_state", "joint_torque", *scenario.test_bed.signals):
+        at_start[signal] = station.GetOutputPort(SIMULATION_ONLY_PREFIX + signal).Eval(station_context)
+    log = simulate(name, scenario, duration=0.01)
+    assert log.time[0] == 0.0 and len(log.time) == 11
+    for signal, value in at_start.items():
+        if signal == "plant_state":
+            assert np.abs(log.signals["joint_angle"][0]).max() > 0  # the start is not the hold's zero
+            continue
+        assert log.signals[signal].shape == (11, len(value)), signal
+        np.testing.assert_array_equal(log.signals[signal][0], value, err_msg=signal)
+    assert np.abs(at_start["encoder_angle"]).max() > 0
