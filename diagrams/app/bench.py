@@ -3,6 +3,7 @@
 Timings on a shared machine are noisy; every figure is a median over repetitions.
 """
 
+import gc
 import statistics
 import tempfile
 import time
@@ -19,7 +20,7 @@ from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.five_link.controller import DESIRED_FORCE, make_five_link_controller
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.scenarios.scenario import load_scenario
-from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.diagrams.simulation.run import simulate, station_alone
 from hapticsim.diagrams.studies.calibration.procedure import (
     ProcedureSettings,
     VertexCalibrator,
@@ -69,6 +70,45 @@ def realtime_factor(scenario_name: str, repetitions: int = 3, duration: float = 
     simulate(name, scenario, duration=1.0)
     factors = [simulate(name, scenario, duration=duration).realtime_factor for _ in range(repetitions)]
     return {"median": statistics.median(factors), "runs": factors, "scenario": name, "duration_s": duration}
+
+
+def _plant_only_run(name, scenario, duration: float) -> float:
+    """The real-time factor of one run of the scenario's station alone (station_alone), timed as simulate()
+    times a closed-loop run (cyclic collection off)."""
+    diagram, context = station_alone(name, scenario)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        start = time.perf_counter()
+        simulator.AdvanceTo(duration)
+        wall = time.perf_counter() - start
+    finally:
+        if collecting:
+            gc.enable()
+    return duration / wall
+
+
+def closed_loop_over_plant(scenario_name: str, repetitions: int = 3, duration: float = 5.0) -> dict:
+    """A closed-loop scenario against its plant alone, run in turn: both real-time factors and their ratio.
+
+    plant_only: the scenario's station at zero current, no controller, no logging. ratio: a closed-loop
+    tick over a plant-only step (one step per tick), the median of the ratios of runs made one after
+    the other, so that a change of the machine's load between them moves it little.
+    """
+    name, scenario = load_scenario(scenario_name)
+    simulate(name, scenario, duration=1.0)  # warm-up, not counted (see realtime_factor)
+    _plant_only_run(name, scenario, 1.0)
+    closed, plant = [], []
+    for _ in range(repetitions):
+        closed.append(simulate(name, scenario, duration=duration).realtime_factor)
+        plant.append(_plant_only_run(name, scenario, duration))
+    ratios = [p / c for p, c in zip(plant, closed)]
+    return {"closed_loop": {"median": statistics.median(closed), "runs": closed},
+            "plant_only": {"median": statistics.median(plant), "runs": plant},
+            "ratio": {"median": statistics.median(ratios), "runs": ratios},
+            "scenario": name, "duration_s": duration}
 
 
 def grid_lookup_us(lookups: int = 20000) -> dict:
@@ -121,12 +161,15 @@ def run_bench(progress=print) -> dict:
     progress("controller tick ...")
     tick = controller_tick_us()
     progress(f"  median {tick['median']:.1f} us, p99 {tick['p99']:.1f} us")
-    progress("closed-loop five-link simulation (five-link-hold) ...")
-    five_link = realtime_factor("five-link-hold")
-    progress(f"  {five_link['median']:.1f}x real time")
-    progress("closed-loop delta simulation with gravity compensation (delta-hold) ...")
-    delta = realtime_factor("delta-hold")
-    progress(f"  {delta['median']:.1f}x real time")
+    loops = {}
+    for device, scenario in (("five_link", "five-link-hold"), ("delta", "delta-hold")):
+        progress(f"closed loop ({scenario}) and its plant alone, in turn ...")
+        loops[device] = loop = closed_loop_over_plant(scenario)
+        progress(f"  {loop['closed_loop']['median']:.1f}x real time, plant alone {loop['plant_only']['median']:.1f}x, "
+                 f"closed loop / plant {loop['ratio']['median']:.2f}")
+    progress("closed-loop delta simulation with the operator's hand (delta-operator-hand) ...")
+    hand = realtime_factor("delta-operator-hand")
+    progress(f"  {hand['median']:.2f}x real time")
     progress("grid lookup ...")
     lookup = grid_lookup_us()
     progress(f"  median {lookup['median']:.1f} us")
@@ -135,6 +178,10 @@ def run_bench(progress=print) -> dict:
     progress(f"  {calibration['per_process']:.2f} vertices/s per process, {calibration['with_workers']:.2f} "
              f"vertices/s with {calibration['workers']} workers")
     return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick,
-            "five_link_realtime_factor": five_link["median"],
-            "delta_realtime_factor": delta["median"], "grid_lookup_us": lookup,
-            "details": {"five_link": five_link, "delta": delta}}
+            "five_link_realtime_factor": loops["five_link"]["closed_loop"]["median"],
+            "delta_realtime_factor": loops["delta"]["closed_loop"]["median"],
+            "delta_operator_hand_realtime_factor": hand["median"],
+            "plant_only_realtime_factor": {device: loop["plant_only"]["median"] for device, loop in loops.items()},
+            "closed_loop_over_plant": {device: loop["ratio"]["median"] for device, loop in loops.items()},
+            "grid_lookup_us": lookup,
+            "details": {**loops, "delta_operator_hand": hand}}

@@ -118,32 +118,14 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
     its start), and with an operator's hand hand_position (m, the hand's point).
     """
-    device = get_device(scenario.device)
-    try:
-        params = device.load_parameters(scenario.parameters or None)
-        model = device.make_model(params, passive=scenario.passive_compensation)
-        initial = device.initial_configuration(params, initial_q=scenario.initial_q,
-                                               initial_position=scenario.initial_position)
-    except ValueError as error:
-        raise ValueError(f"scenario {name}: {error}") from None
+    device, params, model, initial = _device_at_start(name, scenario)
     period = scenario.controller.period
-    handle_start = device.handle_position_at(model, initial)
-
     builder = DiagramBuilder()
     try:
-        mechanism = device.mechanism(params, passive=scenario.passive_compensation)
         controller = device.make_controller(params, scenario.controller, model)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
-    station = make_station(
-        scenario.backend,
-        num_motors=device.num_motors,
-        control_period=period,
-        mechanism=mechanism,
-        attachment=scenario.test_bed,
-        anchor_position=handle_start,
-        initial_angles=device.motor_angles_at(params, initial),
-    )
+    station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
     source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
@@ -163,11 +145,63 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None) -> BuiltScenario
     logger, logged = _add_logger(builder, ports, period)
     if station.mechanism is not None and meshcat is not None:
         MeshcatVisualizer.AddToBuilder(
-                builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
-            )
+            builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
+        )
     diagram = builder.Build()
     return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, logger, logged,
                          mechanism)
+
+
+def _device_at_start(name: str, scenario: Scenario):
+    """The scenario's device, its parameters, its controller-side model and its initial configuration."""
+    device = get_device(scenario.device)
+    try:
+        params = device.load_parameters(scenario.parameters or None)
+        model = device.make_model(params, passive=scenario.passive_compensation)
+        initial = device.initial_configuration(params, initial_q=scenario.initial_q,
+                                               initial_position=scenario.initial_position)
+    except ValueError as error:
+        raise ValueError(f"scenario {name}: {error}") from None
+    return device, params, model, initial
+
+
+def _scenario_station(name: str, scenario: Scenario, device: Device, params, model, initial):
+    """The scenario's station (its back-end, holding the device and the test bed) and the device's mechanism."""
+    try:
+        mechanism = device.mechanism(params, passive=scenario.passive_compensation)
+    except ValueError as error:
+        raise ValueError(f"scenario {name}: {error}") from None
+    station = make_station(
+        scenario.backend,
+        num_motors=device.num_motors,
+        control_period=scenario.controller.period,
+        mechanism=mechanism,
+        attachment=scenario.test_bed,
+        anchor_position=device.handle_position_at(model, initial),
+        initial_angles=device.motor_angles_at(params, initial),
+    )
+    return station, mechanism
+
+
+def station_alone(name: str, scenario: Scenario):
+    """The scenario's station at zero motor current, with no controller and no logger: (diagram, context),
+    the device at rest at its initial configuration. What the closed loop costs beyond the plant is
+    measured against it."""
+    device, params, model, initial = _device_at_start(name, scenario)
+    station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
+    builder = DiagramBuilder()
+    builder.AddSystem(station.diagram)
+    zero = builder.AddNamedSystem("zero_current", ConstantVectorSource(np.zeros(device.num_motors)))
+    builder.Connect(zero.get_output_port(), station.diagram.GetInputPort(MOTOR_CURRENT))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
+    if station.mechanism is not None:
+        plant = station.mechanism.plant
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        plant.SetPositions(plant_context, mechanism.positions_at(plant, initial))
+        plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
+    return diagram, context
 
 
 def _add_logger(builder: DiagramBuilder, ports: dict, period: float) -> tuple[object, dict[str, slice]]:

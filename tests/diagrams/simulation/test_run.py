@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
 
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import (
@@ -12,6 +13,7 @@ from hapticsim.diagrams.simulation.run import (
     initial_context,
     saturated_fraction,
     simulate,
+    station_alone,
     summarize,
 )
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, SIMULATION_ONLY_PREFIX
@@ -70,3 +72,16 @@ def test_the_log_starts_with_the_signals_at_time_zero_each_in_its_own_size(scena
         assert log.signals[signal].shape == (11, len(value)), signal
         np.testing.assert_array_equal(log.signals[signal][0], value, err_msg=signal)
     assert np.abs(at_start["encoder_angle"]).max() > 0
+
+
+def test_the_station_alone_starts_where_the_scenario_does_and_falls_without_current():
+    """The plant of the bench's plant-only figure: the scenario's start, no controller holding it."""
+    name, scenario = load_scenario("five-link-hold")
+    held = simulate(name, scenario, duration=0.2)
+    diagram, context = station_alone(name, scenario)
+    station = diagram.GetSubsystemByName("station")
+    encoders = station.GetOutputPort(ENCODER_ANGLE)
+    np.testing.assert_array_equal(encoders.Eval(station.GetMyContextFromRoot(context)), held.signals["encoder_angle"][0])
+    Simulator(diagram, context).AdvanceTo(0.2)
+    fallen = encoders.Eval(station.GetMyContextFromRoot(context)) - held.signals["encoder_angle"][0]
+    assert np.abs(fallen).max() > 10 * np.abs(held.signals["encoder_angle"][-1] - held.signals["encoder_angle"][0]).max()
