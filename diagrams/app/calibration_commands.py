@@ -7,6 +7,7 @@ import numpy as np
 from tqdm import tqdm
 
 from hapticsim.diagrams.app.cli_support import check_outputs, emit, load_grid_warning, refuse_given, vector_flag, warn
+from hapticsim.diagrams.app.cluster import check_workers, executor_for
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.grid_file import load_grid
@@ -17,7 +18,7 @@ from hapticsim.diagrams.studies.evaluation.grid_study import default_spacings, g
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 # The options that only the procedure calibration reads.
-_PROCEDURE_OPTIONS = ("resume", "workers", "passive", "move_s", "hold_s", "average_s")
+_PROCEDURE_OPTIONS = ("resume", "workers", "dask", "passive", "move_s", "hold_s", "average_s")
 
 
 def cmd_calibrate(args) -> int:
@@ -28,8 +29,7 @@ def cmd_calibrate(args) -> int:
         refuse_given(args, ["passive"], f"a device with a counterweight mechanism; the {device.name} device has none")
     if args.method == "model":
         refuse_given(args, _PROCEDURE_OPTIONS, "--method procedure")
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be at least 1 (got {args.workers})")
+    check_workers(args)
     params = device.load_parameters(args.params)
     out = args.out or f"out/{args.device}-grid-{round(1000 * args.spacing)}mm.npz"
     check_outputs(out_file=out)
@@ -74,8 +74,9 @@ def _calibrate_by_procedure(args, params, out, progress):
     if short := short_times(times):
         warn(f"calibrating with {short}")
     workers = args.workers or 1
+    where = f"on the Dask cluster {args.dask}" if args.dask else f"{workers} worker(s)"
     progress(f"procedure calibration of the {args.device} device at {1000 * args.spacing:g} mm "
-             f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {workers} worker(s)) ...")
+             f"(move {settings.move_s:g} s, hold {settings.hold_s:g} s, {where}) ...")
     bar = None
 
     def advance(done, total):
@@ -86,9 +87,10 @@ def _calibrate_by_procedure(args, params, out, progress):
         bar.update(done - bar.n)
 
     try:
-        return calibrate_by_procedure(args.device, params, args.spacing, out, settings=settings,
-                                      passive=args.passive == "on", resume=args.resume, workers=workers,
-                                      progress=advance)
+        with executor_for(args) as executor:
+            return calibrate_by_procedure(args.device, params, args.spacing, out, settings=settings,
+                                          passive=args.passive == "on", resume=args.resume, workers=workers,
+                                          executor=executor, progress=advance)
     except KeyboardInterrupt:
         print(f"\nhapticsim: interrupted; the finished vertices are saved in {out}: rerun with --resume to "
               "continue", file=sys.stderr)

@@ -127,6 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--grid", help="delta experiments: the passive-fitted calibration grid for the combined "
                             "compensation (default: calibrate the region the experiment uses)")
     experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2)")
+    experiment.add_argument("--dask", metavar="ADDRESS|local:N", help="delta experiments: run the calibrations on "
+                            "the Dask scheduler at ADDRESS, or on a local cluster of N processes (needs "
+                            "hapticsim[cluster]); instead of --workers")
     experiment.set_defaults(run=cmd_experiment)
 
     report = commands.add_parser("report", help="evaluate the built-in devices and write DIR/index.html")
@@ -163,6 +166,9 @@ def build_parser() -> argparse.ArgumentParser:
                            help="replace the procedure calibration, or the file that is not a grid, in --out")
     # The procedure's options default to None, so that one given with --method model is refused.
     calibrate.add_argument("--workers", type=int, help="procedure: worker processes (default 1)")
+    calibrate.add_argument("--dask", metavar="ADDRESS|local:N", help="procedure: run on the Dask scheduler at "
+                           "ADDRESS, or on a local cluster of N processes (needs hapticsim[cluster]); instead of "
+                           "--workers")
     calibrate.add_argument("--move-s", type=seconds, help="procedure: move to a vertex, s (default 2)")
     calibrate.add_argument("--hold-s", type=seconds, help="procedure: hold at a vertex, s (default 1)")
     calibrate.add_argument("--average-s", type=seconds,

@@ -5,6 +5,7 @@ from pathlib import Path
 
 from hapticsim.diagrams.app.bench import run_bench
 from hapticsim.diagrams.app.cli_support import check_outputs, emit, load_grid_warning, refuse_given
+from hapticsim.diagrams.app.cluster import check_workers, executor_for
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
 from hapticsim.diagrams.devices import get_device
@@ -60,7 +61,7 @@ def cmd_evaluate(args) -> int:
 def cmd_experiment(args) -> int:
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
-    refuse_given(args, ["grid", "workers"], "the delta experiments")
+    refuse_given(args, ["grid", "workers", "dask"], "the delta experiments")
     out = args.out or "out/parasitic-force"
     check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
@@ -71,9 +72,8 @@ def cmd_experiment(args) -> int:
 
 def _delta_experiment(args) -> int:
     settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
+    check_workers(args)
     if args.workers is not None:
-        if args.workers < 1:
-            raise ValueError(f"--workers must be at least 1 (got {args.workers})")
         settings.workers = args.workers
     if args.grid:
         load_grid_warning(args.grid, device="delta")  # a clear error now rather than after the calibrations
@@ -81,7 +81,9 @@ def _delta_experiment(args) -> int:
     check_outputs(out_dir=out, json_path=args.json)
     run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
            else experiments.force_display_experiment)
-    result = run(out, settings, grid=args.grid, progress=Progress())
+    with executor_for(args) as executor:
+        settings.executor = executor
+        result = run(out, settings, grid=args.grid, progress=Progress())
     return emit(result, args.json)
 
 

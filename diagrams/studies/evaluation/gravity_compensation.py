@@ -88,6 +88,7 @@ class ExperimentSettings:
     display_duration_s: float = 1.0  # s
     settle_s: float = 0.3  # s after the switch-on before the deviation counts
     workers: int = 2  # calibration worker processes
+    executor: object = None  # a concurrent.futures.Executor for the calibrations instead (a Dask cluster's)
 
     @classmethod
     def quick(cls) -> "ExperimentSettings":
@@ -114,7 +115,8 @@ def _calibrated(path: Path, spacing, settings: ExperimentSettings, *, passive: b
     """A procedure grid at path: resumed (and so reused) if the file holds this calibration, else anew."""
     params = load_delta_parameters()
     progress = _counting(progress, f"procedure calibration {path.name}")
-    kwargs = dict(settings=settings.procedure, passive=passive, workers=settings.workers, region=region)
+    kwargs = dict(settings=settings.procedure, passive=passive, workers=settings.workers, executor=settings.executor,
+                  region=region)
     resume = holds_calibration(path, "delta", params, spacing, settings=settings.procedure, passive=passive,
                                region=region)  # another calibration's file is replaced
     return calibrate_by_procedure("delta", params, spacing, path, resume=resume, progress=progress, **kwargs)
