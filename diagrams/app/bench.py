@@ -4,9 +4,11 @@ Timings on a shared machine are noisy; every figure is a median over repetitions
 """
 
 import gc
+import multiprocessing
 import statistics
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -157,6 +159,27 @@ def calibration_vertices_per_s(workers: int = 2, vertices: int = 8) -> dict:
             "vertices": done, "simulated_s_per_vertex": settings.move_s + settings.hold_s}
 
 
+def calibration_parallel_efficiency(workers: int = 2, vertices: int = 16) -> dict:
+    """A `vertices`-vertex procedure calibration near home (paper's durations) on `workers` local processes
+    against one: efficiency = wall(1) / (workers * wall(workers)), 1 for a perfect speed-up.
+
+    Both run through a process pool, start-up included, so that they differ in the worker count alone.
+    """
+    params, settings = load_delta_parameters(), ProcedureSettings()
+    home = home_position(params)
+    region = (home - 0.02, home + [0.02, 0.02, 0.0])  # 3 x 3 x 2 vertices around home, cut to `vertices`
+    walls = {}
+    for count in (1, workers):
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            with ProcessPoolExecutor(max_workers=count, mp_context=multiprocessing.get_context("spawn")) as pool:
+                calibrate_by_procedure("delta", params, 0.02, Path(tmp) / "bench.npz", settings=settings,
+                                              executor=pool, region=region, max_vertices=vertices)
+            walls[count] = time.perf_counter() - start
+    return {"efficiency": walls[1] / (workers * walls[workers]), "wall_s": {str(k): v for k, v in walls.items()},
+            "workers": workers, "vertices": vertices}
+
+
 def run_bench(progress=print) -> dict:
     progress("controller tick ...")
     tick = controller_tick_us()
@@ -177,11 +200,15 @@ def run_bench(progress=print) -> dict:
     calibration = calibration_vertices_per_s()
     progress(f"  {calibration['per_process']:.2f} vertices/s per process, {calibration['with_workers']:.2f} "
              f"vertices/s with {calibration['workers']} workers")
+    progress("parallel efficiency of a 16-vertex calibration, 2 processes against 1 ...")
+    efficiency = calibration_parallel_efficiency()
+    progress(f"  {efficiency['efficiency']:.2f} ({efficiency['wall_s']['1']:.1f} s on 1, "
+             f"{efficiency['wall_s']['2']:.1f} s on 2)")
     return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick,
             "five_link_realtime_factor": loops["five_link"]["closed_loop"]["median"],
             "delta_realtime_factor": loops["delta"]["closed_loop"]["median"],
             "delta_operator_hand_realtime_factor": hand["median"],
             "plant_only_realtime_factor": {device: loop["plant_only"]["median"] for device, loop in loops.items()},
             "closed_loop_over_plant": {device: loop["ratio"]["median"] for device, loop in loops.items()},
-            "grid_lookup_us": lookup,
+            "grid_lookup_us": lookup, "calibration_parallel_efficiency": efficiency,
             "details": {**loops, "delta_operator_hand": hand}}
