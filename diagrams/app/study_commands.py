@@ -82,8 +82,7 @@ def _delta_experiment(args) -> int:
     run = (experiments.gravity_compensation_experiment if args.name == "gravity-compensation"
            else experiments.force_display_experiment)
     with executor_for(args) as executor:
-        settings.executor = executor
-        result = run(out, settings, grid=args.grid, progress=Progress())
+        result = run(out, settings, grid=args.grid, progress=Progress(), executor=executor)
     return emit(result, args.json)
 
 

@@ -87,8 +87,7 @@ class ExperimentSettings:
     display_start_s: float = 0.2  # s, the force is switched on then
     display_duration_s: float = 1.0  # s
     settle_s: float = 0.3  # s after the switch-on before the deviation counts
-    workers: int = 2  # calibration worker processes
-    executor: object = None  # a concurrent.futures.Executor for the calibrations instead (a Dask cluster's)
+    workers: int = 2  # calibration worker processes (unless the experiment is given an executor)
 
     @classmethod
     def quick(cls) -> "ExperimentSettings":
@@ -111,22 +110,27 @@ def _counting(progress, label):
     return report
 
 
-def _calibrated(path: Path, spacing, settings: ExperimentSettings, *, passive: bool, region=None, progress=None):
-    """A procedure grid at path: resumed (and so reused) if the file holds this calibration, else anew."""
+def _calibrated(path: Path, spacing, settings: ExperimentSettings, *, passive: bool, region=None, progress=None,
+                executor=None):
+    """A procedure grid at path: resumed (and so reused) if the file holds this calibration, else anew.
+
+    executor: a concurrent.futures.Executor (a Dask cluster's) to run it on instead of settings.workers.
+    """
     params = load_delta_parameters()
     progress = _counting(progress, f"procedure calibration {path.name}")
-    kwargs = dict(settings=settings.procedure, passive=passive, workers=settings.workers, executor=settings.executor,
+    kwargs = dict(settings=settings.procedure, passive=passive, workers=settings.workers, executor=executor,
                   region=region)
     resume = holds_calibration(path, "delta", params, spacing, settings=settings.procedure, passive=passive,
                                region=region)  # another calibration's file is replaced
     return calibrate_by_procedure("delta", params, spacing, path, resume=resume, progress=progress, **kwargs)
 
 
-def max_torque_comparison(out: Path, settings: ExperimentSettings, progress=None) -> dict:
+def max_torque_comparison(out: Path, settings: ExperimentSettings, progress=None, executor=None) -> dict:
     """(a): the largest calibrated |motor torque| over the workspace, none against passive."""
     spacing = settings.torque_spacing_m
     grids = {case: _calibrated(out / f"torques-{case}-{round(1000 * spacing)}mm.npz", spacing, settings,
-                               passive=case == "passive", progress=progress) for case in ("none", "passive")}
+                               passive=case == "passive", progress=progress, executor=executor)
+             for case in ("none", "passive")}
     both = grids["none"].valid & grids["passive"].valid
     per_vertex = {case: np.abs(grid.torques_Nm[both]).max(axis=1) for case, grid in grids.items()}
     peak = {case: float(values.max()) for case, values in per_vertex.items()}
@@ -155,12 +159,12 @@ def _hand_region(params, hand, duration, spacing):
     return np.array([path.min(axis=0) - spacing, path.max(axis=0) + spacing]), home, path
 
 
-def combined_grid(out: Path, settings: ExperimentSettings, progress=None) -> Path:
+def combined_grid(out: Path, settings: ExperimentSettings, progress=None, executor=None) -> Path:
     """The procedure grid (mechanism fitted) over the hand's region: the residual gravity of (b), (c)."""
     spacing = settings.grid_spacing_m
     region, _, _ = _hand_region(load_delta_parameters(), settings.hand, settings.manipulation_s, spacing)
     path = out / f"combined-grid-{round(1000 * spacing)}mm.npz"
-    _calibrated(path, spacing, settings, passive=True, region=region, progress=progress)
+    _calibrated(path, spacing, settings, passive=True, region=region, progress=progress, executor=executor)
     return path
 
 
@@ -285,13 +289,15 @@ def plot_force_display(result: dict, path) -> Path:
                  f"{PAPER['force_display_deviation_N']} N)", marks=[("axhline", result["desired_N"])])
 
 
-def gravity_compensation_experiment(out, settings: ExperimentSettings | None = None, grid=None, progress=None) -> dict:
-    """`hapticsim experiment gravity-compensation`: (a) and (b), with their figures in out."""
+def gravity_compensation_experiment(out, settings: ExperimentSettings | None = None, grid=None, progress=None,
+                                    executor=None) -> dict:
+    """`hapticsim experiment gravity-compensation`: (a) and (b), with their figures in out (the calibrations
+    on executor, if given)."""
     settings = settings or ExperimentSettings()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    torques = max_torque_comparison(out, settings, progress)
-    grid = Path(grid) if grid else combined_grid(out, settings, progress)
+    torques = max_torque_comparison(out, settings, progress, executor)
+    grid = Path(grid) if grid else combined_grid(out, settings, progress, executor)
     moved = manipulation(grid, settings, progress)
     figures = {"torques": str(plot_max_torques(torques, out / "max_torques.png")),
                "manipulation": str(plot_manipulation(moved, out / "manipulation.png"))}
@@ -303,12 +309,13 @@ def gravity_compensation_experiment(out, settings: ExperimentSettings | None = N
             "grid": str(grid), "paper": PAPER, "figures": figures}
 
 
-def force_display_experiment(out, settings: ExperimentSettings | None = None, grid=None, progress=None) -> dict:
-    """`hapticsim experiment force-display`: (c), with its figure in out."""
+def force_display_experiment(out, settings: ExperimentSettings | None = None, grid=None, progress=None,
+                             executor=None) -> dict:
+    """`hapticsim experiment force-display`: (c), with its figure in out (the calibration on executor, if given)."""
     settings = settings or ExperimentSettings()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    grid = Path(grid) if grid else combined_grid(out, settings, progress)
+    grid = Path(grid) if grid else combined_grid(out, settings, progress, executor)
     result = force_display(grid, settings, progress)
     figure = plot_force_display(result, out / "force_display.png")
     return public(result) | {"grid": str(grid), "paper": PAPER, "figures": {"force_display": str(figure)}}
