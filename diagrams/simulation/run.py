@@ -36,6 +36,8 @@ from hapticsim.hardware.station import Station, make_station
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
 from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
 
+SAMPLE_AND_HOLD = "logged_sample"  # the ZeroOrderHold every logged signal goes through
+
 
 @dataclass
 class BuiltScenario:
@@ -49,8 +51,15 @@ class BuiltScenario:
     device: Device
     model: object  # the device's controller-side model
     initial_configuration: np.ndarray  # in the device's own terms (see Device): five-link theta, delta P_e
-    loggers: dict = field(default_factory=dict)
+    logger: object = None  # the one VectorLogSystem of every logged signal, stacked
+    logged: dict[str, slice] = field(default_factory=dict)  # signal name -> its rows in the logger's data
     mechanism: DeviceMechanism | None = None  # the device in the simulated station's plant
+
+    def logged_signals(self, context) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """The logger's sample times (s) and each logged signal as an (N, size) array, in logging order."""
+        data = self.logger.FindLog(context)
+        rows = data.data()
+        return data.sample_times().copy(), {signal: rows[part].T.copy() for signal, part in self.logged.items()}
 
 
 @dataclass
@@ -138,6 +147,43 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
     its start), and with an operator's hand hand_position (m, the hand's point).
     """
+    device, params, model, initial = _device_at_start(name, scenario)
+    period = scenario.controller.period
+    builder = DiagramBuilder()
+    try:
+        controller = device.make_controller(params, scenario.controller, model)
+    except ValueError as error:
+        raise ValueError(f"scenario {name}: {error}") from None
+    station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
+    builder.AddSystem(station.diagram)
+    builder.AddSystem(controller)
+    source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
+    builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
+    commanded = _connect_commands(builder, station.diagram, controller, source, tap)
+
+    ports = {
+        "encoder_angle": station.diagram.GetOutputPort(ENCODER_ANGLE),
+        "motor_current": controller.GetOutputPort(MOTOR_CURRENT),
+        "fault": controller.GetOutputPort(FAULT),
+        "desired_force": commanded,
+    }
+    if station.mechanism is not None:
+        for signal in ("plant_state", "joint_torque", *scenario.test_bed.signals):  # test bed's instruments
+            ports[signal] = station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + signal)
+    for signal in SAFETY_OUTPUTS:  # the supervisor's state, cause and force scale
+        ports[signal] = controller.GetOutputPort(signal)
+    logger, logged = _add_logger(builder, ports, period)
+    if station.mechanism is not None and meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
+            builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
+        )
+    diagram = builder.Build()
+    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, logger, logged,
+                         mechanism)
+
+
+def _device_at_start(name: str, scenario: Scenario):
+    """The scenario's device, its parameters, its controller-side model and its initial configuration."""
     device = get_device(scenario.device)
     try:
         params = device.load_parameters(scenario.parameters or None)
@@ -146,58 +192,65 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
                                                initial_position=scenario.initial_position)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
-    period = scenario.controller.period
-    handle_start = device.handle_position_at(model, initial)
+    return device, params, model, initial
 
-    builder = DiagramBuilder()
+
+def _scenario_station(name: str, scenario: Scenario, device: Device, params, model, initial):
+    """The scenario's station (its back-end, holding the device and the test bed) and the device's mechanism."""
     try:
         mechanism = device.mechanism(params, passive=scenario.passive_compensation)
-        controller = device.make_controller(params, scenario.controller, model)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
     station = make_station(
         scenario.backend,
         num_motors=device.num_motors,
-        control_period=period,
+        control_period=scenario.controller.period,
         mechanism=mechanism,
         attachment=scenario.test_bed,
-        anchor_position=handle_start,
+        anchor_position=device.handle_position_at(model, initial),
         initial_angles=device.motor_angles_at(params, initial),
     )
+    return station, mechanism
+
+
+def station_alone(name: str, scenario: Scenario):
+    """The scenario's station at zero motor current, with no controller and no logger: (diagram, context),
+    the device at rest at its initial configuration. What the closed loop costs beyond the plant is
+    measured against it."""
+    device, params, model, initial = _device_at_start(name, scenario)
+    station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
+    builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
-    builder.AddSystem(controller)
-    source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
-    builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
-    commanded = _connect_commands(builder, station.diagram, controller, source, tap)
-
-    def log(port, signal):
-        # Log what the loop saw at each tick: a sample-and-hold taken with the tick's own updates, so
-        # the log reads a state and never makes the controller chain recompute for the logger.
-        sample = builder.AddNamedSystem(f"sample_{signal}", ZeroOrderHold(period, port.size()))
-        builder.Connect(port, sample.get_input_port())
-        loggers[signal] = LogVectorOutput(sample.get_output_port(), builder, publish_period=period)
-
-    loggers = {}
-    log(station.diagram.GetOutputPort(ENCODER_ANGLE), "encoder_angle")
-    log(controller.GetOutputPort(MOTOR_CURRENT), "motor_current")
-    log(controller.GetOutputPort(FAULT), "fault")
-    # The supervisor's three scalars through one sample-and-hold and one logger (split in _collect).
-    safety = builder.AddNamedSystem("safety_mux", Multiplexer(len(SAFETY_OUTPUTS)))
-    for i, output in enumerate(SAFETY_OUTPUTS):
-        builder.Connect(controller.GetOutputPort(output), safety.get_input_port(i))
-    log(safety.get_output_port(), "safety")
-    log(commanded, "desired_force")
-    if station.mechanism is not None:
-        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state"), "plant_state")
-        log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "joint_torque"), "joint_torque")
-        for signal in scenario.test_bed.signals:  # the test bed's instruments
-            log(station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + signal), signal)
-        if meshcat is not None:
-            MeshcatVisualizer.AddToBuilder(
-                builder, station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "query_object"), meshcat
-            )
+    zero = builder.AddNamedSystem("zero_current", ConstantVectorSource(np.zeros(device.num_motors)))
+    builder.Connect(zero.get_output_port(), station.diagram.GetInputPort(MOTOR_CURRENT))
     diagram = builder.Build()
-    return BuiltScenario(name, scenario, diagram, station, controller, device, model, initial, loggers, mechanism)
+    context = diagram.CreateDefaultContext()
+    diagram.SetRandomContext(context, RandomGenerator(scenario.random_seed))
+    if station.mechanism is not None:
+        plant = station.mechanism.plant
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        plant.SetPositions(plant_context, mechanism.positions_at(plant, initial))
+        plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
+    return diagram, context
+
+
+def _add_logger(builder: DiagramBuilder, ports: dict, period: float) -> tuple[object, dict[str, slice]]:
+    """One Multiplexer -> one ZeroOrderHold -> one logger for every signal: a pair of systems per signal
+    would cost each tick a hold update and a publish per signal (DESIGN.md fact 16).
+
+    The hold logs what the loop saw at each tick: a sample taken with the tick's own updates, so the
+    log reads a state and never makes the controller chain recompute for the logger.
+    """
+    sizes = [port.size() for port in ports.values()]
+    mux = builder.AddNamedSystem("logged_signals", Multiplexer(sizes))
+    logged, row = {}, 0
+    for k, (signal, port) in enumerate(ports.items()):
+        builder.Connect(port, mux.get_input_port(k))
+        logged[signal] = slice(row, row + sizes[k])
+        row += sizes[k]
+    sample = builder.AddNamedSystem(SAMPLE_AND_HOLD, ZeroOrderHold(period, row))
+    builder.Connect(mux.get_output_port(), sample.get_input_port())
+    return LogVectorOutput(sample.get_output_port(), builder, publish_period=period), logged
 
 
 def initial_context(built: BuiltScenario):
@@ -216,10 +269,9 @@ def initial_context(built: BuiltScenario):
     # Run the initialization events now (a driver's first encoder read, filters' first samples), so
     # the loggers' sample-and-holds can start from the signals' values at t = 0 rather than from zero.
     diagram.ExecuteInitializationEvents(context)
-    for signal in built.loggers:
-        sample = diagram.GetSubsystemByName(f"sample_{signal}")
-        sample_context = sample.GetMyMutableContextFromRoot(context)
-        sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
+    sample = diagram.GetSubsystemByName(SAMPLE_AND_HOLD)
+    sample_context = sample.GetMyMutableContextFromRoot(context)
+    sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
     return context
 
 
@@ -263,15 +315,8 @@ def simulate(name: str, scenario: Scenario, *, duration: float | None = None, me
 
 
 def _collect(built: BuiltScenario, context, wall: float, interrupted: bool = False) -> SimulationLog:
-    logs = {signal: logger.FindLog(context) for signal, logger in built.loggers.items()}
-    # An interrupt in the middle of a tick's publishes leaves some loggers one sample ahead: keep the
-    # ticks every logger has.
-    ticks = min(data.num_samples() for data in logs.values())
-    times = next(iter(logs.values())).sample_times()[:ticks]
-    signals = {signal: data.data()[:, :ticks].T.copy() for signal, data in logs.items()}
-    for i, signal in enumerate(SAFETY_OUTPUTS):
-        signals[signal] = signals["safety"][:, i : i + 1].copy()
-    del signals["safety"]
+    # One logger: an interrupt leaves every signal with the same ticks.
+    times, signals = built.logged_signals(context)
     mechanism, device = built.station.mechanism, built.device
     if mechanism is not None:
         plant = mechanism.plant
