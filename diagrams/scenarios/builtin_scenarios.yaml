@@ -59,6 +59,9 @@ five-link-parasitic-force:
     inertia: false
     friction: false
     friction_estimate: {coulomb: [0.33, 0.33, 0.33], viscous: [0.002, 0.002, 0.002], smoothing_velocity: 0.05}
+    # The paper's device clips each current channel on its own; the cutoff sweep's unstable end (80 Hz)
+    # saturates, where the supervisor's joint scaling would display another force than the paper's chain.
+    safety: {scale_saturated: false}
   backend: !SimulatedDevice
     friction: {coulomb: [0.33, 0.33, 0.33], viscous: [0.002, 0.002, 0.002], smoothing_velocity: 0.05}
   test_bed: !LinearStage {}
