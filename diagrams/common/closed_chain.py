@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import Frame, JacobianWrtVariable, Joint, RigidBody
 
 
@@ -183,3 +183,15 @@ def loop_gap(plant: MultibodyPlant, context, loop: LoopClosure) -> float:
     p_P = plant.CalcPointsPositions(context, loop.body_P.body_frame(), loop.p_P, world)
     p_Q = plant.CalcPointsPositions(context, loop.body_Q.body_frame(), loop.p_Q, world)
     return float(np.linalg.norm(p_P - p_Q))
+
+
+def add_loop_closed_plant(builder, time_step: float):
+    """(plant, scene_graph): an empty discrete plant for a mechanism with loop constraints, added to builder.
+
+    Loop constraints need the discrete SAP solver (DESIGN.md fact 1); a continuous plant accepts them and
+    throws at the first step, so a non-positive time step is refused here.
+    """
+    if not time_step > 0:
+        raise ValueError(f"time_step must be positive for a plant with loop constraints (got {time_step})")
+    config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap")
+    return AddMultibodyPlant(config, builder)

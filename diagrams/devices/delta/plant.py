@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.geometry import Box, Cylinder
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
     Frame,
@@ -70,7 +70,7 @@ from pydrake.multibody.tree import (
     UnitInertia,
 )
 
-from hapticsim.diagrams.common.closed_chain import LoopClosure
+from hapticsim.diagrams.common.closed_chain import LoopClosure, add_loop_closed_plant
 from hapticsim.diagrams.devices.delta import kinematics
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 
@@ -292,10 +292,7 @@ def add_delta_plant(builder, params: DeltaParameters, time_step: float = 1e-3, p
     """A finalized discrete SAP plant (with SceneGraph, gravity -g along z) holding the device alone,
     loops closed. Returns (plant, scene_graph, elements).
     """
-    if not time_step > 0:
-        raise ValueError(f"time_step must be positive for a plant with loop constraints (got {time_step})")
-    config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap")
-    plant, scene_graph = AddMultibodyPlant(config, builder)
+    plant, scene_graph = add_loop_closed_plant(builder, time_step)
     elements = add_delta(plant, params, passive=passive)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.g])
     plant.Finalize()

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.geometry import Box, Cylinder, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
     Frame,
@@ -36,7 +36,7 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 
-from hapticsim.diagrams.common.closed_chain import LoopClosure
+from hapticsim.diagrams.common.closed_chain import LoopClosure, add_loop_closed_plant
 from hapticsim.diagrams.devices.five_link.parameters import FiveLinkParameters
 
 ACTUATED_JOINTS = ("theta1", "theta2", "theta3")
@@ -241,10 +241,7 @@ def add_five_link_plant(
 
     Returns (plant, scene_graph, elements). Loop constraints need the discrete SAP solver.
     """
-    if not time_step > 0:
-        raise ValueError(f"time_step must be positive for a plant with loop constraints (got {time_step})")
-    config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap")
-    plant, scene_graph = AddMultibodyPlant(config, builder)
+    plant, scene_graph = add_loop_closed_plant(builder, time_step)
     elements = add_five_link(plant, params, joint_limits=joint_limits)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.g])
     plant.Finalize()
