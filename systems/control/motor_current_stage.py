@@ -6,9 +6,12 @@ fault, so the device goes limp rather than receiving garbage.
 """
 
 import math
+import sys
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake import symbolic
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, SymbolicVectorSystem
 
 from hapticsim.systems.validation import positive_int
 
@@ -35,7 +38,7 @@ def _positive_vector(name, value, size=None, unit=""):
     return array
 
 
-class MotorCurrentStage(LeafSystem):
+class MotorCurrentStage(Diagram):
     """Motor current commands from joint torques, saturated and quantized; latches a fault on NaN/inf.
 
     .. pydrake_system::
@@ -56,6 +59,9 @@ class MotorCurrentStage(LeafSystem):
     joint_torque zeroes all currents at once and reports fault = 1; a discrete state, updated every
     `period`, latches it, so the currents stay zero and fault stays 1 even when the torque becomes
     finite again. Only a new context clears the fault.
+
+    Inside, one SymbolicVectorSystem (C++) evaluates the law and holds the latch: a Python callback
+    costs several microseconds a tick on the 1 kHz path. The DAC rounds half to even, as numpy does.
 
     Args:
         torque_constant: K, (n,) N*m/A, positive.
@@ -82,41 +88,44 @@ class MotorCurrentStage(LeafSystem):
         if not (np.ndim(period) == 0 and math.isfinite(period) and period > 0):
             raise ValueError(f"period must be positive and finite, got {period} s")
 
-        self._amps_per_newton_metre = 1.0 / (K * G)
-        self._max_current = max_current
-        self._resolution = float(dac_resolution)
-        if self._resolution > 0:
+        amps_per_newton_metre = 1.0 / (K * G)
+        resolution = float(dac_resolution)
+        max_code = None
+        if resolution > 0:
             # The largest code whose current stays within the limit, robust to max/res rounding up.
-            codes = np.floor(max_current / self._resolution)
-            codes[codes * self._resolution > max_current] -= 1
-            self._max_code = codes
+            max_code = np.floor(max_current / resolution)
+            max_code[max_code * resolution > max_current] -= 1
 
-        self._joint_torque = self.DeclareVectorInputPort("joint_torque", n)
-        self._fault_index = self.DeclareDiscreteState(1)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._latch_fault)
-        # Functions of the input and the latch only (see ForceRendering for why this is declared).
-        depends = {self.all_input_ports_ticket(), self.xd_ticket()}
-        self.DeclareVectorOutputPort("motor_current", n, self._calc_motor_current, prerequisites_of_calc=depends)
-        self.DeclareVectorOutputPort("fault", 1, self._calc_fault, prerequisites_of_calc=depends)
+        tau = symbolic.MakeVectorVariable(n, "tau")
+        latch = symbolic.MakeVectorVariable(1, "fault")
+        # A NaN or inf anywhere makes the sum non-finite, and a non-finite |sum| fails <= DBL_MAX
+        # (a test written as sum - sum == 0 would be simplified away when the system is built).
+        finite = abs(sum(tau[i] for i in range(n))) <= sys.float_info.max
+        faulted = symbolic.max(latch[0], symbolic.if_then_else(finite, 0.0, 1.0))
+        currents = []
+        for i in range(n):
+            current = symbolic.min(symbolic.max(tau[i] * amps_per_newton_metre[i], -max_current[i]), max_current[i])
+            if resolution > 0:
+                # Quantize after saturating; clipping the code keeps a rounded-up limit within max_current.
+                code = _round_half_even(current / resolution)
+                current = symbolic.min(symbolic.max(code, -max_code[i]), max_code[i]) * resolution
+            currents.append(symbolic.if_then_else(faulted > 0.5, 0.0, current))
+        builder = DiagramBuilder()
+        stage = builder.AddNamedSystem("current_law", SymbolicVectorSystem(
+            state=latch, input=tau, dynamics=[faulted], output=currents + [faulted], time_period=period))
+        split = builder.AddNamedSystem("outputs", Demultiplexer([n, 1]))
+        builder.Connect(stage.get_output_port(), split.get_input_port())
+        builder.ExportInput(stage.get_input_port(), "joint_torque")
+        builder.ExportOutput(split.get_output_port(0), "motor_current")
+        builder.ExportOutput(split.get_output_port(1), "fault")
+        builder.BuildInto(self)
+        self.set_name("MotorCurrentStage")
 
-    def _faulted(self, context, tau) -> bool:
-        # A NaN or inf anywhere makes the sum non-finite; cheaper than an elementwise test at 1 kHz.
-        return context.get_discrete_state(self._fault_index).GetAtIndex(0) != 0.0 or not math.isfinite(tau.sum())
 
-    def _latch_fault(self, context, discrete_state):
-        tau = self._joint_torque.Eval(context)
-        discrete_state.get_mutable_vector(self._fault_index).SetAtIndex(0, 1.0 if self._faulted(context, tau) else 0.0)
-
-    def _calc_motor_current(self, context, output):
-        tau = self._joint_torque.Eval(context)
-        if self._faulted(context, tau):
-            output.SetFromVector(np.zeros_like(tau))
-            return
-        current = np.clip(tau * self._amps_per_newton_metre, -self._max_current, self._max_current)
-        if self._resolution > 0:
-            # Quantize after saturating; clipping the code keeps a rounded-up limit within max_current.
-            current = np.clip(np.round(current / self._resolution), -self._max_code, self._max_code) * self._resolution
-        output.SetFromVector(current)
-
-    def _calc_fault(self, context, output):
-        output.SetAtIndex(0, 1.0 if self._faulted(context, self._joint_torque.Eval(context)) else 0.0)
+def _round_half_even(y):
+    """numpy.round of a symbolic Expression: to the nearest integer, ties to the even one (exact:
+    y - floor(y) is exact in floating point for |y| < 2**52)."""
+    r = symbolic.floor(y)
+    d = y - r
+    odd = r - 2.0 * symbolic.floor(r / 2.0)
+    return symbolic.if_then_else(d > 0.5, r + 1.0, symbolic.if_then_else(d < 0.5, r, r + odd))

@@ -40,6 +40,17 @@ def test_small_torques_give_tau_over_KG_within_half_a_dac_step():
         np.testing.assert_allclose(codes, np.round(codes), atol=1e-9)  # integer multiples of the step
 
 
+def test_a_current_halfway_between_two_dac_codes_rounds_to_the_even_code():
+    # Currents at k + 1/2 steps (exact in binary: the step is a power of two), for odd and even k,
+    # positive and negative: the DAC rounds half to even, as numpy.round does.
+    system = MotorCurrentStage(np.ones(3), np.ones(3), 1.0, 2.0**-8, PERIOD)
+    context = system.CreateDefaultContext()
+    halfway = np.array([2.5, 3.5, -2.5]) * 2.0**-8
+    current, _ = outputs(system, context, halfway)
+    np.testing.assert_array_equal(current, np.array([2.0, 4.0, -2.0]) * 2.0**-8)
+    np.testing.assert_array_equal(current, np.round(halfway / 2.0**-8) * 2.0**-8)
+
+
 def test_ideal_dac_gives_the_exact_current():
     system = stage(resolution=0.0)
     context = system.CreateDefaultContext()
