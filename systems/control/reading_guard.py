@@ -8,8 +8,11 @@ that evaluates the model reads the angles through this guard.
 """
 
 import math
+import sys
 
-from pydrake.systems.framework import LeafSystem
+from pydrake import symbolic
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import SymbolicVectorSystem
 
 from hapticsim.systems.validation import positive_int
 
@@ -77,3 +80,49 @@ class ReadingGuard(LeafSystem):
     def _calc_ok(self, context, output):
         angles = self._input.Eval(context)
         output.SetAtIndex(0, 0.0 if math.isfinite(sum(angles.tolist())) and not self._good(angles) else 1.0)
+
+
+class FiniteReadingGuard(Diagram):
+    """ReadingGuard for a model that takes every finite reading (accepted None), in C++.
+
+    .. pydrake_system::
+
+        name: FiniteReadingGuard
+        input_ports:
+        - joint_angle
+        output_ports:
+        - joint_angle
+        - reading_ok
+
+    Ports as ReadingGuard's; reading_ok is always 1.0. A SymbolicVectorSystem holds the last finite
+    reading (zeros until one arrives), since a Python callback costs microseconds on the 1 kHz path.
+    """
+
+    def __init__(self, num_joints, period):
+        super().__init__()
+        n = positive_int("num_joints", num_joints)
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"period must be positive and finite, got {period} s")
+        angles, held = symbolic.MakeVectorVariable(n, "theta"), symbolic.MakeVectorVariable(n, "held")
+        # A non-finite |sum| fails <= DBL_MAX (as MotorCurrentStage's test).
+        finite = abs(sum(angles[i] for i in range(n))) <= sys.float_info.max
+        passed = [symbolic.if_then_else(finite, angles[i], held[i]) for i in range(n)]
+        builder = DiagramBuilder()
+        guard = builder.AddNamedSystem("hold_last_finite", SymbolicVectorSystem(
+            state=held, input=angles, dynamics=passed, output=passed, time_period=period))
+        builder.ExportInput(guard.get_input_port(), "joint_angle")
+        builder.ExportOutput(guard.get_output_port(), "joint_angle")
+        ok = builder.AddNamedSystem("every_finite_reading_ok", _AlwaysOk())
+        builder.ExportOutput(ok.get_output_port(), "reading_ok")
+        builder.BuildInto(self)
+        self.set_name("FiniteReadingGuard")
+
+
+class _AlwaysOk(LeafSystem):
+    """reading_ok = 1.0, declared to depend on nothing: what reads it is never recomputed for it (Drake's
+    ConstantVectorSource declares a dependence on time, so its readers would recompute every tick)."""
+
+    def __init__(self):
+        super().__init__()
+        self.DeclareVectorOutputPort("reading_ok", 1, lambda context, output: output.SetAtIndex(0, 1.0),
+                                     prerequisites_of_calc={self.nothing_ticket()})
