@@ -19,9 +19,10 @@ delta device with its redundant motors (T = (J_a^T)^+).
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import Adder
 
 from hapticsim.diagrams.control.config import ControllerConfig
@@ -30,8 +31,9 @@ from hapticsim.systems.compensation.dynamics_compensator import DynamicsCompensa
 from hapticsim.systems.compensation.grid_compensator import GridCompensator
 from hapticsim.systems.control.filtered_derivative import FilteredDerivative
 from hapticsim.systems.control.force_rendering import ForceRendering
+from hapticsim.systems.control.handle_speed import HandleSpeed
 from hapticsim.systems.control.motor_current_stage import MotorCurrentStage, dac_resolution_for_bits
-from hapticsim.systems.control.reading_guard import ReadingGuard
+from hapticsim.systems.control.reading_guard import FiniteReadingGuard, ReadingGuard
 from hapticsim.systems.control.safety_supervisor import SafetySupervisor
 
 DESIRED_FORCE = "desired_force"
@@ -42,6 +44,18 @@ SAFETY_OUTPUTS = ("safety_state", "safety_cause", "force_scale")  # the supervis
 # A device that names no limits of its own gets these (N, m/s); see docs/safety.md.
 DEFAULT_FORCE_LIMIT_N = 30.0
 DEFAULT_SPEED_LIMIT_M_S = 3.0
+
+
+@dataclass
+class FastModelSystems:
+    """A device's Drake systems for the model's terms (C++), each in place of the Python system on the
+    model's callables, with the same ports; None keeps the Python one."""
+
+    rendering: System | None = None  # ForceRendering's ports: tau = T(theta) F
+    # (gravity, inertia, coriolis) -> a System with ModelCompensator's ports and those terms
+    model_compensation: Callable[[bool, bool, bool], System] | None = None
+    handle_speed: System | None = None  # HandleSpeed's ports
+    every_finite_reading: bool = False  # the model takes every finite reading: FiniteReadingGuard
 
 
 class _LastForceMap:
@@ -109,6 +123,7 @@ def make_force_controller(
     grid_gravity: GridCompensator | None = None,
     force_limit_N: float = DEFAULT_FORCE_LIMIT_N,
     speed_limit_m_s: float = DEFAULT_SPEED_LIMIT_M_S,
+    fast_model: FastModelSystems | None = None,
 ) -> Diagram:
     """Inputs encoder_angle (n, rad), desired_force (3, N, base frame); outputs motor_current (n, A), fault.
 
@@ -120,6 +135,9 @@ def make_force_controller(
     A model callable may be None when its term is off; asking for a term the model cannot give is a
     ValueError naming it. grid_gravity, if given, compensates gravity in place of gravity_torque (the
     calibration-based compensation); it needs config.gravity on.
+
+    fast_model, if given, puts the device's Drake systems in place of the Python ones built on the
+    callables: the same ports and the same values to rounding, evaluated in C++.
     """
     config.validate()
     for term, on, function in (("gravity", config.gravity, gravity_torque), ("inertia", config.inertia, mass_matrix),
@@ -131,7 +149,8 @@ def make_force_controller(
     derivative = builder.AddNamedSystem("filtered_derivative", FilteredDerivative(n, config.period,
                                                                                   config.derivative_cutoff_hz))
     force_map = _LastForceMap(force_to_torque)
-    rendering = builder.AddNamedSystem("force_rendering", ForceRendering(force_map, n))
+    fast = fast_model or FastModelSystems()
+    rendering = builder.AddNamedSystem("force_rendering", fast.rendering or ForceRendering(force_map, n))
     compensator = builder.AddNamedSystem(
         "dynamics_compensator",
         DynamicsCompensator(
@@ -139,22 +158,28 @@ def make_force_controller(
             gravity=config.gravity and grid_gravity is None, inertia=config.inertia, coriolis_term=config.coriolis,
             friction=config.friction_estimate if config.friction else None,
             reflected_inertia=np.asarray(reflected_inertia, dtype=float),
+            model_system=fast.model_compensation(config.gravity and grid_gravity is None, config.inertia,
+                                                 config.coriolis) if fast.model_compensation else None,
         ),
     )
     if grid_gravity is not None and not config.gravity:
         raise ValueError("a gravity grid needs controller.gravity on")
     K, G = np.asarray(torque_constant, dtype=float), np.asarray(gear_ratio, dtype=float)
     supervisor = builder.AddNamedSystem("safety_supervisor", SafetySupervisor(
-        n, config.period, config.max_current * K * G, handle_speed=force_map.handle_speed,
+        n, config.period, config.max_current * K * G,
         **config.safety.resolved(force_limit_N, speed_limit_m_s)))
     stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
         torque_constant=K, gear_ratio=G, max_current=config.max_current,
         dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
     # The model runs on the guarded angles (a NaN would abort its plant); the supervisor reads the raw ones.
-    guard = builder.AddNamedSystem("reading_guard", ReadingGuard(n, config.period, force_map.accepted))
+    guard = builder.AddNamedSystem("reading_guard", FiniteReadingGuard(n, config.period)
+                                   if fast.every_finite_reading else ReadingGuard(n, config.period, force_map.accepted))
+    speed = builder.AddNamedSystem("handle_speed", fast.handle_speed or HandleSpeed(force_map.handle_speed, n))
+    builder.Connect(derivative.GetOutputPort("joint_velocity"), speed.GetInputPort("joint_velocity"))
+    builder.Connect(speed.GetOutputPort("handle_speed"), supervisor.GetInputPort("handle_speed"))
     builder.ExportInput(guard.get_input_port(), ENCODER_ANGLE)
     angles = guard.GetOutputPort("joint_angle")
-    for consumer in (derivative, rendering, compensator):
+    for consumer in (derivative, rendering, compensator, speed):
         builder.Connect(angles, consumer.GetInputPort("joint_angle"))
     builder.Connect(guard.GetOutputPort("reading_ok"), supervisor.GetInputPort("reading_ok"))
     builder.ExportInput(rendering.GetInputPort("desired_force"), DESIRED_FORCE)

@@ -11,8 +11,8 @@ from pydrake.systems.primitives import Adder
 from hapticsim.systems.compensation.friction import FrictionModel, FrictionParameters
 from hapticsim.systems.validation import positive_int
 
-_INPUTS = ("joint_angle", "joint_velocity", "joint_acceleration")
-
+# The inputs of every model compensator (ModelCompensator, TreeModelCompensator), whatever its terms.
+MODEL_INPUTS = ("joint_angle", "joint_velocity", "joint_acceleration")
 
 
 class ModelCompensator(LeafSystem):
@@ -70,8 +70,8 @@ class ModelCompensator(LeafSystem):
         self._coriolis = coriolis if coriolis_term else None
         self._reflected = np.diag(reflected)
 
-        ports = {name: self.DeclareVectorInputPort(name, n) for name in _INPUTS}
-        self._theta, self._theta_dot, self._theta_ddot = (ports[name] for name in _INPUTS)
+        ports = {name: self.DeclareVectorInputPort(name, n) for name in MODEL_INPUTS}
+        self._theta, self._theta_dot, self._theta_ddot = (ports[name] for name in MODEL_INPUTS)
         used = set()
         if gravity or inertia or coriolis_term:
             used.add("joint_angle")
@@ -119,10 +119,14 @@ class DynamicsCompensator(Diagram):
             reflected_inertia: as ModelCompensator's.
         friction: FrictionParameters of the controller's friction estimate, one entry per joint;
             None: no friction compensation.
+        model_system: a System with ModelCompensator's ports that computes the model terms in its
+            place (a TreeModelCompensator: the same terms in C++); the callables and term switches
+            are then unused. None: a ModelCompensator of the callables.
     """
 
     def __init__(self, gravity_torque, mass_matrix, coriolis, num_joints, *, gravity=True, inertia=True,
-                 coriolis_term=False, friction: FrictionParameters | None = None, reflected_inertia=None):
+                 coriolis_term=False, friction: FrictionParameters | None = None, reflected_inertia=None,
+                 model_system=None):
         super().__init__()
         n = positive_int("num_joints", num_joints)
         if friction is not None:
@@ -133,11 +137,11 @@ class DynamicsCompensator(Diagram):
                 raise ValueError(f"friction must have {n} entries per list (num_joints), got {friction.num_joints}")
 
         builder = DiagramBuilder()
-        model = builder.AddNamedSystem("model", ModelCompensator(
+        model = builder.AddNamedSystem("model", model_system or ModelCompensator(
             gravity_torque, mass_matrix, coriolis, n, gravity=gravity, inertia=inertia,
             coriolis_term=coriolis_term, reflected_inertia=reflected_inertia))
         # Exported through the ModelCompensator, which declares all three inputs whatever the switches.
-        for name in _INPUTS:
+        for name in MODEL_INPUTS:
             builder.ExportInput(model.GetInputPort(name), name)
         if friction is None:
             builder.ExportOutput(model.GetOutputPort("compensation_torque"), "compensation_torque")

@@ -20,9 +20,22 @@ import math
 from enum import IntEnum
 
 import numpy as np
-from pydrake.common.value import Value
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake import symbolic
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
+from hapticsim.systems.control.supervisor_law import (
+    CALM,
+    CAUSE,
+    LAST_ENABLE,
+    LAST_SAMPLE,
+    RAMP,
+    STALE,
+    STATE,
+    LawInputs,
+    gate_law,
+    scaling_law,
+)
 from hapticsim.systems.validation import positive_int
 
 
@@ -43,9 +56,12 @@ class FaultCause(IntEnum):
     ENCODER = 6  # a finite reading the device's model cannot take (no configuration closes its loops)
 
 
-# Discrete state layout.
-_STATE, _CAUSE, _RAMP, _CALM, _LAST_SAMPLE, _STALE, _LAST_ENABLE = range(7)
 _ACTIVE = (float(SafetyState.ENABLING), float(SafetyState.ENABLED))
+# The members as module constants: an Enum class attribute lookup costs microseconds at 1 kHz.
+_ENABLING, _ENABLED, _FAULTED = float(SafetyState.ENABLING), float(SafetyState.ENABLED), float(SafetyState.FAULT)
+_NONE, _NAN, _VELOCITY, _WATCHDOG = 0.0, float(FaultCause.NAN), float(FaultCause.VELOCITY), float(FaultCause.WATCHDOG)
+_INPUTS = ("rendering_torque", "compensation_torque", "desired_force", "joint_angle", "joint_velocity")
+_OPTIONAL = ("encoder_sample", "enable", "stop", "reading_ok", "handle_speed")
 
 
 def _nonnegative(name, value, unit, *, allow_inf=False):
@@ -54,7 +70,7 @@ def _nonnegative(name, value, unit, *, allow_inf=False):
     return float(value)
 
 
-class SafetySupervisor(LeafSystem):
+class SafetySupervisor(Diagram):
     """Supervises the joint torque command: states, limits, watchdog and stop, with the cause of a force-off.
 
     .. pydrake_system::
@@ -70,6 +86,7 @@ class SafetySupervisor(LeafSystem):
         - enable (optional)
         - stop (optional)
         - reading_ok (optional)
+        - handle_speed (optional)
         output_ports:
         - joint_torque
         - state
@@ -82,7 +99,7 @@ class SafetySupervisor(LeafSystem):
     encoder_sample: (1,) count, a number that changes with every new encoder reading. enable, stop:
     (1,) each, on above 0.5. reading_ok: (1,) below 0.5 for a reading the model cannot take
     (ReadingGuard's). An optional input left unconnected is off (no watchdog, no enable, no stop, every
-    reading ok).
+    reading ok). handle_speed: (1,) m/s, the handle's speed (unconnected: no speed check).
 
     joint_torque: (n,) N*m, r (c j rendering_torque + compensation_torque), where r is the ramp (1 when
     ENABLED) and c = min(1, force_limit / |F|) clamps the handle force keeping its direction; when a
@@ -91,12 +108,18 @@ class SafetySupervisor(LeafSystem):
     direction (when scale_saturated; else the current stage clips each channel). If the compensation
     alone exceeds a limit, the whole command is scaled instead. Zero in DISABLED and
     FAULT, during ENABLING until the force is calm, and at once (direct feedthrough) for a non-finite
-    input, a stop or a force beyond force_fault_limit. state: (1,) a SafetyState. cause: (1,) the
+    input (but encoder_sample), a stop or a force beyond force_fault_limit. state: (1,) a SafetyState. cause: (1,) the
     FaultCause of the last fault (NONE when not faulted). force_scale: (1,) r c j, the factor on the
     displayed handle force. fault: (1,) 1.0 while in FAULT or while a cause is present, else 0.0.
 
-    A periodic discrete update latches the causes: those above, the handle speed beyond speed_limit
-    (from handle_speed(theta, theta_dot)) and the watchdog (the same encoder_sample for watchdog_time).
+    A periodic discrete update latches the causes: those above, a non-finite encoder_sample (NAN;
+    it counts readings and changes every tick, so it is read by the update alone: the torque is zero
+    from the next tick), the handle speed beyond speed_limit (the handle_speed input) and the
+    watchdog (the same encoder_sample for watchdog_time).
+
+    Inside: the state machine (SupervisorLogic, Python: its update only) and the command law
+    (supervisor_law.py: two SymbolicVectorSystems, C++), so that a tick's command costs no Python
+    callback.
     In ENABLING the force engages after |F| has stayed under engage_force for more than engage_ticks
     ticks, then rises linearly over ramp_time. A rising edge of enable starts ENABLING from DISABLED or
     FAULT when no cause is present; nothing else leaves FAULT.
@@ -108,7 +131,6 @@ class SafetySupervisor(LeafSystem):
         force_limit: N, > 0 (inf: no clamp), the handle force magnitude the command is clamped to.
         force_fault_limit: N, >= force_limit: a commanded |F| above it is a FORCE fault.
         speed_limit: m/s, > 0 (inf: no check), the handle speed threshold.
-        handle_speed: (theta, theta_dot) -> m/s, or None (no speed check).
         watchdog_time: s, >= 0 (0: off).
         ramp_time: s, >= 0 (0: engage at once).
         initial_state: the SafetyState a new context starts in (DISABLED or ENABLED).
@@ -117,7 +139,7 @@ class SafetySupervisor(LeafSystem):
     """
 
     def __init__(self, num_motors, period, torque_limit, *, force_limit, force_fault_limit, speed_limit,
-                 handle_speed=None, watchdog_time=0.03, ramp_time=2.0, initial_state=SafetyState.ENABLED,
+                 watchdog_time=0.03, ramp_time=2.0, initial_state=SafetyState.ENABLED,
                  scale_saturated=True, engage_force=0.2, engage_ticks=3):
         super().__init__()
         n = positive_int("num_motors", num_motors)
@@ -134,9 +156,6 @@ class SafetySupervisor(LeafSystem):
         self._speed_limit = _nonnegative("speed_limit", speed_limit, " m/s", allow_inf=True)
         if self._speed_limit == 0:
             raise ValueError("speed_limit must be positive (inf: no check)")
-        if handle_speed is not None and not callable(handle_speed):
-            raise ValueError(f"handle_speed must be a callable (theta, theta_dot) -> m/s or None, got {handle_speed!r}")
-        self._handle_speed = handle_speed
         self._period = float(period)
         self._watchdog = _nonnegative("watchdog_time", watchdog_time, " s")
         self._ramp_step = 1.0 if _nonnegative("ramp_time", ramp_time, " s") == 0 else period / ramp_time
@@ -151,32 +170,46 @@ class SafetySupervisor(LeafSystem):
         self._torque_limit = [float(x) for x in limits]
         self._scale_saturated = bool(scale_saturated)
         self._n = n
-
-        self._rendering = self.DeclareVectorInputPort("rendering_torque", n)
-        self._compensation = self.DeclareVectorInputPort("compensation_torque", n)
-        self._force = self.DeclareVectorInputPort("desired_force", 3)
-        self._angle = self.DeclareVectorInputPort("joint_angle", n)
-        self._velocity = self.DeclareVectorInputPort("joint_velocity", n)
-        self._sample = self.DeclareVectorInputPort("encoder_sample", 1)
-        self._enable = self.DeclareVectorInputPort("enable", 1)
-        self._stop = self.DeclareVectorInputPort("stop", 1)
-        self._reading_ok = self.DeclareVectorInputPort("reading_ok", 1)
-        ramp = 1.0 if initial == SafetyState.ENABLED else 0.0
-        self._xd = self.DeclareDiscreteState([float(initial), 0.0, ramp, 0.0, 0.0, 0.0, 0.0])
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        depends = {self.all_input_ports_ticket(), self.xd_ticket()}
-        # This tick's (instant cause, command): computed once for every output and the update.
-        self._verdict = self.DeclareCacheEntry(
-            description="verdict", value_producer=ValueProducer(allocate=lambda: Value[object](None),
-                                                                calc=self._calc_verdict),
-            prerequisites_of_calc=depends)
-        self.DeclareVectorOutputPort("joint_torque", n, self._calc_torque, prerequisites_of_calc=depends)
-        self.DeclareVectorOutputPort("state", 1, lambda c, o: o.SetAtIndex(0, self._x(c)[_STATE]),
-                                     prerequisites_of_calc={self.xd_ticket()})
-        self.DeclareVectorOutputPort("cause", 1, lambda c, o: o.SetAtIndex(0, self._x(c)[_CAUSE]),
-                                     prerequisites_of_calc={self.xd_ticket()})
-        self.DeclareVectorOutputPort("force_scale", 1, self._calc_scale, prerequisites_of_calc=depends)
-        self.DeclareVectorOutputPort("fault", 1, self._calc_fault, prerequisites_of_calc=depends)
+        initial_machine = [float(initial), 0.0, 1.0 if initial == SafetyState.ENABLED else 0.0, 0.0, 0.0, 0.0, 0.0]
+        logic = SupervisorLogic(period, initial_machine, watchdog_ticks=max(1, round(self._watchdog / self._period))
+                                if self._watchdog > 0 else 0, speed_limit=self._speed_limit,
+                                ramp_step=self._ramp_step, engage_force=self._engage_force,
+                                engage_ticks=self._engage_ticks)
+        u = LawInputs.make(n)
+        gates = gate_law(u, self._force_limit, self._force_fault)
+        torque_in, gate_in = symbolic.MakeVectorVariable(2 * n, "torque"), symbolic.MakeVectorVariable(len(gates), "gate")
+        scaled = scaling_law(torque_in[:n], torque_in[n:], gate_in[4], gate_in[5], self._torque_limit,
+                             self._scale_saturated)
+        builder = DiagramBuilder()
+        logic = builder.AddNamedSystem("state_machine", logic)
+        gate = builder.AddNamedSystem("gate_law", SymbolicVectorSystem(input=u.vector(), output=gates))
+        scaling = builder.AddNamedSystem("scaling_law", SymbolicVectorSystem(
+            input=np.concatenate([torque_in, gate_in]), output=scaled))
+        inputs = builder.AddNamedSystem("gate_inputs", Multiplexer(u.sizes()))
+        scaling_inputs = builder.AddNamedSystem("scaling_inputs", Multiplexer([n, n, len(gates)]))
+        for i, name in enumerate(_INPUTS):
+            builder.ExportInput(inputs.get_input_port(i), name)
+        for i, name in enumerate(_INPUTS[:2]):
+            builder.ConnectInput(name, scaling_inputs.get_input_port(i))
+        builder.ConnectInput("desired_force", logic.GetInputPort("desired_force"))
+        for name in _OPTIONAL:
+            builder.ExportInput(logic.GetInputPort(name), name)
+        builder.Connect(logic.GetOutputPort("flags"), inputs.get_input_port(5))
+        builder.Connect(logic.GetOutputPort("machine"), inputs.get_input_port(6))
+        builder.Connect(inputs.get_output_port(), gate.get_input_port())
+        builder.Connect(gate.get_output_port(), scaling_inputs.get_input_port(2))
+        builder.Connect(scaling_inputs.get_output_port(), scaling.get_input_port())
+        gate_outputs = builder.AddNamedSystem("gate_outputs", Demultiplexer([1, 1, 1, 1, 2]))
+        builder.Connect(gate.get_output_port(), gate_outputs.get_input_port())
+        builder.Connect(gate_outputs.get_output_port(0), logic.GetInputPort("instant_cause"))
+        for i, name in ((1, "fault"), (2, "state"), (3, "cause")):
+            builder.ExportOutput(gate_outputs.get_output_port(i), name)
+        scaling_outputs = builder.AddNamedSystem("scaling_outputs", Demultiplexer([n, 1]))
+        builder.Connect(scaling.get_output_port(), scaling_outputs.get_input_port())
+        builder.ExportOutput(scaling_outputs.get_output_port(0), "joint_torque")
+        builder.ExportOutput(scaling_outputs.get_output_port(1), "force_scale")
+        builder.BuildInto(self)
+        self.set_name("SafetySupervisor")
 
     @property
     def force_limit(self) -> float:
@@ -193,124 +226,81 @@ class SafetySupervisor(LeafSystem):
         """m/s, the handle speed threshold."""
         return self._speed_limit
 
-    def _x(self, context):
-        return context.get_discrete_state(self._xd).value()
+
+class SupervisorLogic(LeafSystem):
+    """The supervisor's state machine: the latched causes, the enable, the ramp (its periodic update).
+
+    Inputs instant_cause (1, the command law's), desired_force (3, N) and the supervisor's optional
+    encoder_sample, enable, stop, reading_ok and handle_speed. Outputs machine (the discrete state, in
+    the layout of supervisor_law) and flags (2: stop on, reading rejected), which the command law
+    reads so that a stop or a bad reading zeroes the torque in the same tick. flags depends on stop
+    and reading_ok alone, so that it is recomputed only when one of them changes; the encoder
+    sample, which changes every tick, is read by the update alone (a non-finite one latches NAN).
+    """
+
+    def __init__(self, period, initial_machine, *, watchdog_ticks, speed_limit, ramp_step, engage_force, engage_ticks):
+        super().__init__()
+        self._watchdog_ticks, self._speed_limit, self._ramp_step = watchdog_ticks, speed_limit, ramp_step
+        self._engage_force, self._engage_ticks = engage_force, engage_ticks
+        self._instant = self.DeclareVectorInputPort("instant_cause", 1)
+        self._force = self.DeclareVectorInputPort("desired_force", 3)
+        self._sample, self._enable, self._stop, self._reading_ok, self._handle_speed = (
+            self.DeclareVectorInputPort(name, 1) for name in _OPTIONAL)
+        self._xd = self.DeclareDiscreteState(initial_machine)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("machine", self._xd)
+        tickets = {self.input_port_ticket(port.get_index()) for port in (self._stop, self._reading_ok)}
+        self.DeclareVectorOutputPort("flags", 2, self._calc_flags, prerequisites_of_calc=tickets)
 
     def _on(self, port, context) -> bool:
         return port.HasValue(context) and port.Eval(context)[0] > 0.5
 
-    def _instant_cause(self, context) -> FaultCause:
-        """The causes visible in this tick's inputs alone, most fundamental first."""
-        force = self._force.Eval(context)
-        # A NaN or inf anywhere makes the sum non-finite: one test for every input. Python's sum of a
-        # list is several times cheaper than numpy's on a few entries.
-        values = (force.tolist() + self._rendering.Eval(context).tolist() + self._compensation.Eval(context).tolist()
-                  + self._angle.Eval(context).tolist() + self._velocity.Eval(context).tolist())
-        if self._sample.HasValue(context):
-            values.append(self._sample.Eval(context)[0])
-        if not math.isfinite(sum(values)):
-            return FaultCause.NAN
-        if self._reading_ok.HasValue(context) and not self._reading_ok.Eval(context)[0] > 0.5:
-            return FaultCause.ENCODER
-        if self._on(self._stop, context):
-            return FaultCause.SOFTWARE
-        if math.sqrt(force[0] * force[0] + force[1] * force[1] + force[2] * force[2]) > self._force_fault:
-            return FaultCause.FORCE
-        return FaultCause.NONE
+    def _calc_flags(self, context, output):
+        rejected = self._reading_ok.HasValue(context) and not self._reading_ok.Eval(context)[0] > 0.5
+        output.SetFromVector([1.0 if self._on(self._stop, context) else 0.0, 1.0 if rejected else 0.0])
 
-    def _calc_verdict(self, context, value):
-        cause = self._instant_cause(context)
-        value.set_value((cause, self._command(context) if cause == FaultCause.NONE else None))
-
-    def _command(self, context):
-        """(torques, force scale), or None when the output is zero (the instant causes are clear)."""
-        x = self._x(context)
-        if x[_STATE] not in _ACTIVE:
-            return None
-        ramp = x[_RAMP] if x[_STATE] == SafetyState.ENABLING else 1.0
-        if ramp <= 0.0:
-            return None
-        force = self._force.Eval(context)
-        magnitude = math.sqrt(force[0] * force[0] + force[1] * force[1] + force[2] * force[2])
-        clamp = self._force_limit / magnitude if magnitude > self._force_limit else 1.0
-        rendering, compensation = self._rendering.Eval(context), self._compensation.Eval(context)
-        shown = [ramp * clamp * rendering[i] for i in range(self._n)]
-        held = [ramp * compensation[i] for i in range(self._n)]
-        tau = [shown[i] + held[i] for i in range(self._n)]
-        joint = 1.0
-        if self._scale_saturated and any(abs(t) > limit for t, limit in zip(tau, self._torque_limit)):
-            joint = self._joint_scale(shown, held)
-            if joint is None:  # the compensation alone saturates: scale it all, keeping the command's direction
-                joint = min(limit / abs(t) for t, limit in zip(tau, self._torque_limit) if t != 0.0)
-                tau = [t * joint for t in tau]
-            else:
-                tau = [joint * shown[i] + held[i] for i in range(self._n)]
-        return tau, ramp * clamp * joint
-
-    def _joint_scale(self, shown, held):
-        """The largest j in [0, 1] with |j shown_i + held_i| <= limit_i on every channel (None if none):
-        the displayed force is scaled and keeps its direction, the compensation (which holds the
-        device, no force on the hand) is kept whole."""
-        joint = 1.0
-        for a, b, limit in zip(shown, held, self._torque_limit):
-            if abs(b) > limit:
-                return None
-            if abs(a + b) > limit:
-                joint = min(joint, (limit - b) / a if a > 0 else (-limit - b) / a)
-        return joint
-
-    def _calc_torque(self, context, output):
-        command = self._verdict.Eval(context)[1]
-        output.SetFromVector(np.zeros(self._n) if command is None else command[0])
-
-    def _calc_scale(self, context, output):
-        command = self._verdict.Eval(context)[1]
-        output.SetAtIndex(0, 0.0 if command is None else command[1])
-
-    def _calc_fault(self, context, output):
-        faulted = self._x(context)[_STATE] == SafetyState.FAULT or self._verdict.Eval(context)[0] != FaultCause.NONE
-        output.SetAtIndex(0, 1.0 if faulted else 0.0)
-
-    def _latched_cause(self, context, x) -> FaultCause:
+    def _latched_cause(self, context, x) -> float:
         """This tick's cause, updating the watchdog's count in x."""
-        cause = self._verdict.Eval(context)[0]
-        if self._sample.HasValue(context) and self._watchdog > 0:
+        cause = self._instant.Eval(context)[0]
+        if self._sample.HasValue(context):
             sample = self._sample.Eval(context)[0]
-            if sample != x[_LAST_SAMPLE]:
-                x[_LAST_SAMPLE], x[_STALE] = sample, 0.0
-            else:
-                x[_STALE] += 1.0
-            # Compared in whole ticks, so that 0.03 s at 1 ms is 30 ticks whatever the rounding.
-            if cause == FaultCause.NONE and x[_STALE] >= max(1, round(self._watchdog / self._period)):
-                cause = FaultCause.WATCHDOG
-        if cause == FaultCause.NONE and self._handle_speed is not None and self._speed_limit < math.inf:
-            speed = self._handle_speed(self._angle.Eval(context), self._velocity.Eval(context))
-            if not speed <= self._speed_limit:
-                cause = FaultCause.VELOCITY
+            if not math.isfinite(sample):
+                return _NAN
+            if self._watchdog_ticks:
+                if sample != x[LAST_SAMPLE]:
+                    x[LAST_SAMPLE], x[STALE] = sample, 0.0
+                else:
+                    x[STALE] += 1.0
+                # Compared in whole ticks, so that 0.03 s at 1 ms is 30 ticks whatever the rounding.
+                if cause == _NONE and x[STALE] >= self._watchdog_ticks:
+                    cause = _WATCHDOG
+        if cause == _NONE and self._speed_limit < math.inf and self._handle_speed.HasValue(context):
+            if not self._handle_speed.Eval(context)[0] <= self._speed_limit:
+                cause = _VELOCITY
         return cause
 
     def _update(self, context, discrete_state):
-        x = self._x(context).copy()
+        x = context.get_discrete_state(self._xd).value().copy()
         cause = self._latched_cause(context, x)
         enable = self._on(self._enable, context)
-        rising = enable and x[_LAST_ENABLE] == 0.0
-        x[_LAST_ENABLE] = 1.0 if enable else 0.0
-        if x[_STATE] in _ACTIVE:
-            if cause != FaultCause.NONE:
-                x[_STATE], x[_CAUSE], x[_RAMP], x[_CALM] = float(SafetyState.FAULT), float(cause), 0.0, 0.0
-            elif x[_STATE] == SafetyState.ENABLING:
+        rising = enable and x[LAST_ENABLE] == 0.0
+        x[LAST_ENABLE] = 1.0 if enable else 0.0
+        if x[STATE] in _ACTIVE:
+            if cause != _NONE:
+                x[STATE], x[CAUSE], x[RAMP], x[CALM] = _FAULTED, cause, 0.0, 0.0
+            elif x[STATE] == _ENABLING:
                 self._enabling(context, x)
-        elif rising and cause == FaultCause.NONE:
-            x[_STATE], x[_CAUSE], x[_RAMP], x[_CALM] = float(SafetyState.ENABLING), float(FaultCause.NONE), 0.0, 0.0
+        elif rising and cause == _NONE:
+            x[STATE], x[CAUSE], x[RAMP], x[CALM] = _ENABLING, _NONE, 0.0, 0.0
             self._enabling(context, x)
         discrete_state.get_mutable_vector(self._xd).SetFromVector(x)
 
     def _enabling(self, context, x):
-        if x[_CALM] <= self._engage_ticks:
+        if x[CALM] <= self._engage_ticks:
             force = self._force.Eval(context)
             calm = math.sqrt(force[0] * force[0] + force[1] * force[1] + force[2] * force[2]) < self._engage_force
-            x[_CALM] = x[_CALM] + 1.0 if calm else 0.0
+            x[CALM] = x[CALM] + 1.0 if calm else 0.0
             return
-        x[_RAMP] = min(1.0, x[_RAMP] + self._ramp_step)
-        if x[_RAMP] >= 1.0:
-            x[_STATE] = float(SafetyState.ENABLED)
+        x[RAMP] = min(1.0, x[RAMP] + self._ramp_step)
+        if x[RAMP] >= 1.0:
+            x[STATE] = _ENABLED

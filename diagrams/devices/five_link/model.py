@@ -31,6 +31,7 @@ class FiveLinkModel:
         self.plant = plant
         # The model's plant holds the device alone, so its positions are exactly A theta.
         A = closure_matrix(plant, self.elements)
+        self.closure = A  # q = A theta: the tree positions of the motor angles
         self.chain = ClosedChainModel(
             plant,
             [self.elements.joints[name] for name in ACTUATED_JOINTS],

@@ -14,9 +14,7 @@ LIMIT = np.array([0.6, 0.6, 0.6])  # N*m per channel
 
 
 def make(**kwargs):
-    args = dict(force_limit=10.0, force_fault_limit=100.0, speed_limit=1.0,
-                handle_speed=lambda theta, theta_dot: float(np.linalg.norm(T.T @ theta_dot)),
-                watchdog_time=0.03, ramp_time=0.1)
+    args = dict(force_limit=10.0, force_fault_limit=100.0, speed_limit=1.0, watchdog_time=0.03, ramp_time=0.1)
     args.update(kwargs)
     system = SafetySupervisor(3, H, LIMIT, **args)
     context = system.CreateDefaultContext()
@@ -32,6 +30,8 @@ def fix(system, context, force=(0.0, 0.0, 0.0), compensation=(0.0, 0.0, 0.0), ve
     system.GetInputPort("desired_force").FixValue(context, force)
     system.GetInputPort("joint_angle").FixValue(context, np.asarray(angle, dtype=float))
     system.GetInputPort("joint_velocity").FixValue(context, np.asarray(velocity, dtype=float))
+    # The handle speed |T^T theta_dot| of the fixed force map (T = J^T), as HandleSpeed gives it.
+    system.GetInputPort("handle_speed").FixValue(context, [float(np.linalg.norm(T.T @ np.asarray(velocity)))])
     for name, value in optional.items():
         system.GetInputPort(name).FixValue(context, [value])
 
@@ -106,8 +106,7 @@ def test_without_scaling_the_command_is_left_to_the_current_stage():
     np.testing.assert_allclose(out(system, context, "joint_torque"), T @ [2.0, 4.0, -1.0])
 
 
-@pytest.mark.parametrize("port", ["desired_force", "joint_angle", "joint_velocity", "compensation_torque",
-                                  "encoder_sample"])
+@pytest.mark.parametrize("port", ["desired_force", "joint_angle", "joint_velocity", "compensation_torque"])
 @pytest.mark.parametrize("bad", [math.nan, math.inf])
 def test_a_non_finite_input_zeroes_the_torque_at_once_and_latches_nan(port, bad):
     system, context, simulator = make()
@@ -120,6 +119,18 @@ def test_a_non_finite_input_zeroes_the_torque_at_once_and_latches_nan(port, bad)
     assert out(system, context, "fault") == 1.0
     step(simulator)
     fix(system, context, force=[1.0, 1.0, 1.0], encoder_sample=1.0)  # finite again
+    assert state(system, context) == (SafetyState.FAULT, FaultCause.NAN)
+    np.testing.assert_array_equal(out(system, context, "joint_torque"), np.zeros(3))
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_a_non_finite_encoder_sample_latches_nan_at_the_tick_and_zeroes_the_torque_from_the_next(bad):
+    system, context, simulator = make()
+    fix(system, context, force=[1.0, 1.0, 1.0], encoder_sample=0.0)
+    step(simulator)
+    system.GetInputPort("encoder_sample").FixValue(context, [bad])
+    step(simulator)
+    fix(system, context, force=[1.0, 1.0, 1.0], encoder_sample=2.0)  # finite again
     assert state(system, context) == (SafetyState.FAULT, FaultCause.NAN)
     np.testing.assert_array_equal(out(system, context, "joint_torque"), np.zeros(3))
 
@@ -230,7 +241,7 @@ def test_a_ramp_restarts_when_the_force_rises_before_it_engages():
 
 @pytest.mark.parametrize("kwargs", [dict(force_limit=0.0), dict(force_fault_limit=5.0), dict(speed_limit=-1.0),
                                     dict(watchdog_time=math.nan), dict(ramp_time=-1.0),
-                                    dict(initial_state=SafetyState.FAULT), dict(handle_speed=3.0)])
+                                    dict(initial_state=SafetyState.FAULT)])
 def test_bad_arguments_are_refused(kwargs):
     with pytest.raises(ValueError):
         make(**kwargs)
