@@ -108,6 +108,27 @@ def _connect_supervisor(builder, supervisor, derivative, stage):
         builder.ExportOutput(supervisor.GetOutputPort(port), output)
 
 
+def _compensator(config, n, fast, gravity_torque, mass_matrix, coriolis, reflected_inertia, model_gravity):
+    """The DynamicsCompensator: the model's terms (the device's C++ system, or the callables) and friction."""
+    gravity = config.gravity and model_gravity
+    model = fast.model_compensation(gravity, config.inertia, config.coriolis) if fast.model_compensation else None
+    return DynamicsCompensator(
+        gravity_torque, mass_matrix, coriolis, n, gravity=gravity, inertia=config.inertia,
+        coriolis_term=config.coriolis, friction=config.friction_estimate if config.friction else None,
+        reflected_inertia=np.asarray(reflected_inertia, dtype=float), model_system=model)
+
+
+def _add_guard_and_speed(builder, config, n, fast, force_map, derivative, supervisor):
+    """(reading guard, handle speed), the speed connected to the supervisor."""
+    # The model runs on the guarded angles (a NaN would abort its plant); the supervisor reads the raw ones.
+    guard = builder.AddNamedSystem("reading_guard", FiniteReadingGuard(n, config.period)
+                                   if fast.every_finite_reading else ReadingGuard(n, config.period, force_map.accepted))
+    speed = builder.AddNamedSystem("handle_speed", fast.handle_speed or HandleSpeed(force_map.handle_speed, n))
+    builder.Connect(derivative.GetOutputPort("joint_velocity"), speed.GetInputPort("joint_velocity"))
+    builder.Connect(speed.GetOutputPort("handle_speed"), supervisor.GetInputPort("handle_speed"))
+    return guard, speed
+
+
 def make_force_controller(
     name: str,
     config: ControllerConfig,
@@ -151,17 +172,8 @@ def make_force_controller(
     force_map = _LastForceMap(force_to_torque)
     fast = fast_model or FastModelSystems()
     rendering = builder.AddNamedSystem("force_rendering", fast.rendering or ForceRendering(force_map, n))
-    compensator = builder.AddNamedSystem(
-        "dynamics_compensator",
-        DynamicsCompensator(
-            gravity_torque, mass_matrix, coriolis, n,
-            gravity=config.gravity and grid_gravity is None, inertia=config.inertia, coriolis_term=config.coriolis,
-            friction=config.friction_estimate if config.friction else None,
-            reflected_inertia=np.asarray(reflected_inertia, dtype=float),
-            model_system=fast.model_compensation(config.gravity and grid_gravity is None, config.inertia,
-                                                 config.coriolis) if fast.model_compensation else None,
-        ),
-    )
+    compensator = builder.AddNamedSystem("dynamics_compensator", _compensator(
+        config, n, fast, gravity_torque, mass_matrix, coriolis, reflected_inertia, grid_gravity is None))
     if grid_gravity is not None and not config.gravity:
         raise ValueError("a gravity grid needs controller.gravity on")
     K, G = np.asarray(torque_constant, dtype=float), np.asarray(gear_ratio, dtype=float)
@@ -171,12 +183,7 @@ def make_force_controller(
     stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
         torque_constant=K, gear_ratio=G, max_current=config.max_current,
         dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
-    # The model runs on the guarded angles (a NaN would abort its plant); the supervisor reads the raw ones.
-    guard = builder.AddNamedSystem("reading_guard", FiniteReadingGuard(n, config.period)
-                                   if fast.every_finite_reading else ReadingGuard(n, config.period, force_map.accepted))
-    speed = builder.AddNamedSystem("handle_speed", fast.handle_speed or HandleSpeed(force_map.handle_speed, n))
-    builder.Connect(derivative.GetOutputPort("joint_velocity"), speed.GetInputPort("joint_velocity"))
-    builder.Connect(speed.GetOutputPort("handle_speed"), supervisor.GetInputPort("handle_speed"))
+    guard, speed = _add_guard_and_speed(builder, config, n, fast, force_map, derivative, supervisor)
     builder.ExportInput(guard.get_input_port(), ENCODER_ANGLE)
     angles = guard.GetOutputPort("joint_angle")
     for consumer in (derivative, rendering, compensator, speed):
