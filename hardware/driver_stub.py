@@ -25,6 +25,10 @@ class Driver(abc.ABC):
     def write_currents(self, currents: np.ndarray) -> None:
         """Commands the amplifiers (A), one per motor."""
 
+    def sample_counter(self) -> int | None:
+        """The device's own count of encoder readings, when it reports one (None: the station counts reads)."""
+        return None
+
 
 @dataclass
 class DriverStub:
@@ -81,9 +85,10 @@ class DriverStation(LeafSystem):
 
     motor_current (A) and encoder_angle (rad, joint side), one entry per motor. The encoder output
     holds the last reading (read at initialization, then every period after the write), so the
-    controller sees a sampled signal exactly as from the simulated device. encoder_sample (1,) counts
-    the readings the driver delivered: a read that returns None keeps the angles and the count, which
-    is what the controller's watchdog sees.
+    controller sees a sampled signal exactly as from the simulated device. encoder_sample (1,) is the
+    device's sample counter when the driver reports one (Driver.sample_counter), else the count of the
+    readings the driver delivered: a read that returns None keeps the angles and the count, which is
+    what the controller's watchdog sees.
 
     Args:
         driver: the Driver to talk to.
@@ -108,7 +113,9 @@ class DriverStation(LeafSystem):
         if np.shape(angles) != (self._num_motors,):
             raise ValueError(f"the driver read {np.shape(angles)} encoder values, expected {self._num_motors}")
         discrete_state.set_value(0, angles)
-        discrete_state.set_value(1, [context.get_discrete_state(1).GetAtIndex(0) + 1.0])
+        sample = self._driver.sample_counter()
+        discrete_state.set_value(1, [context.get_discrete_state(1).GetAtIndex(0) + 1.0 if sample is None
+                                     else float(sample)])
 
     def _first_read(self, context, discrete_state):
         self._read(context, discrete_state)

@@ -1,8 +1,9 @@
 """Scenarios: a typed dataclass per run, loaded from YAML; the built-in ones live in builtin_scenarios.yaml.
 
-Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}` or `!DriverStub
-{...}`) and the test bed (`!Free {}`, `!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand
-{...}`, fields and units in diagrams/test_beds/). Unknown keys are refused.
+Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}`, `!DriverStub
+{...}` or `!Driver {url: udp://HOST:PORT}`, docs/protocol.md) and the test bed (`!Free {}`,
+`!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand {...}`, fields and units in
+diagrams/test_beds/). Unknown keys are refused.
 """
 
 import math
@@ -21,6 +22,7 @@ from hapticsim.diagrams.devices import device_names
 from hapticsim.diagrams.test_beds import ForceClamp, Free, LinearStage, OperatorHand, TestBed
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
+from hapticsim.hardware.udp_driver import Driver
 
 
 @dataclass
@@ -69,6 +71,8 @@ class Scenario:
                         "backend.time_step must equal controller.period (the plant steps once per "
                         f"control period; got {self.backend.time_step} and {self.controller.period})"
                     )
+            if isinstance(self.backend, Driver):
+                self.backend.validate()
             self.test_bed.validate()
             if self.test_bed.needs_plant and not isinstance(self.backend, SimulatedDevice):
                 raise ValueError(

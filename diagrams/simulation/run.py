@@ -31,9 +31,11 @@ from hapticsim.diagrams.control.force_controller import (
 )
 from hapticsim.diagrams.devices import Device, DeviceMechanism, get_device
 from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
+from hapticsim.hardware.udp_driver import Driver
 from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
 
 SAMPLE_AND_HOLD = "logged_sample"  # the ZeroOrderHold every logged signal goes through
@@ -209,6 +211,7 @@ def _scenario_station(name: str, scenario: Scenario, device: Device, params, mod
         attachment=scenario.test_bed,
         anchor_position=device.handle_position_at(model, initial),
         initial_angles=device.motor_angles_at(params, initial),
+        device_name=scenario.device,
     )
     return station, mechanism
 
@@ -281,16 +284,28 @@ def simulate(name: str, scenario: Scenario, *, duration: float | None = None, me
 
     monitor: called as monitor(context) after every step. A KeyboardInterrupt, from Ctrl-C or raised by
     the monitor, stops the run: SimulationInterrupted is raised with the log up to the time reached.
-    tap: see build_scenario.
+    tap: see build_scenario. A device over the link (`!Driver`) runs in real time: `hapticsim run`
+    (diagrams/realtime), not here.
     """
+    if isinstance(scenario.backend, Driver):
+        raise ValueError(f"scenario {name}: a device over the link (!Driver) runs in real time, with "
+                         "`hapticsim run`, not in simulated time")
     end = scenario.duration if duration is None else duration
+    built = build_scenario(name, scenario, meshcat, tap=tap)
+    return advance(built, end, monitor=monitor, realtime_rate=1.0 if meshcat is not None else 0.0)
+
+
+def advance(built: BuiltScenario, end: float, *, monitor=None, realtime_rate: float = 0.0) -> SimulationLog:
+    """Runs a built scenario from its initial context to `end` s and returns its log (see simulate).
+
+    realtime_rate: the Simulator's target real-time rate (0: as fast as it goes).
+    """
     if not (isinstance(end, (int, float)) and math.isfinite(end) and end > 0):
         raise ValueError(f"duration must be a positive finite number of seconds (got {end!r})")
-    built = build_scenario(name, scenario, meshcat, tap=tap)
     context = initial_context(built)
     simulator = Simulator(built.diagram, context)
-    if meshcat is not None:
-        simulator.set_target_realtime_rate(1.0)
+    if realtime_rate > 0:
+        simulator.set_target_realtime_rate(realtime_rate)
     if monitor is not None:
         simulator.set_monitor(lambda step_context: monitor(step_context) or EventStatus.Succeeded())
     simulator.Initialize(InitializeParams(suppress_initialization_events=True))  # done in initial_context
@@ -352,7 +367,7 @@ def summarize(log: SimulationLog) -> dict:
         "duration_s": float(log.time[-1]),
         "interrupted": log.interrupted,
         "realtime_factor": log.realtime_factor,
-        "backend": "sim" if isinstance(log.scenario.backend, SimulatedDevice) else "stub",
+        "backend": _backend_label(log.scenario.backend),
         "max_abs_current_A": float(np.abs(current).max()),
         "saturated_fraction": saturated_fraction(current, log.scenario.controller.max_current),
         "fault": bool(log.signals["fault"].max() > 0),
@@ -360,6 +375,12 @@ def summarize(log: SimulationLog) -> dict:
     out["safety"] = safety_summary(log.time, log.signals)
     out.update(log.scenario.test_bed.summarize(log.time, log.signals, log.scenario))
     return out
+
+
+def _backend_label(backend) -> str:
+    if isinstance(backend, SimulatedDevice):
+        return "sim"
+    return "stub" if isinstance(backend, DriverStub) else "link"
 
 
 def safety_summary(times: np.ndarray, signals: dict) -> dict:
