@@ -17,6 +17,11 @@ from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, M
 class Driver(abc.ABC):
     """What a device driver provides: one encoder read and one current write per control period."""
 
+    # The station reads before it writes (the command is the same: it is computed from the readings held
+    # before the period's update). A driver whose read takes what has already arrived wants it, so the
+    # read happens on the tick rather than after the controller's evaluation; a loop-back one does not.
+    read_before_write = False
+
     @abc.abstractmethod
     def read_encoders(self) -> np.ndarray | None:
         """Joint angles from the encoders (rad, joint side), one per motor; None when no new reading came."""
@@ -122,6 +127,10 @@ class DriverStation(LeafSystem):
         return EventStatus.Succeeded()
 
     def _exchange(self, context, discrete_state):
-        self._driver.write_currents(self._current.Eval(context))
-        self._read(context, discrete_state)
+        if self._driver.read_before_write:
+            self._read(context, discrete_state)
+            self._driver.write_currents(self._current.Eval(context))
+        else:
+            self._driver.write_currents(self._current.Eval(context))
+            self._read(context, discrete_state)
         return EventStatus.Succeeded()

@@ -53,6 +53,8 @@ def parse_device_url(url: str) -> tuple[str, int]:
 class UdpDriver(DriverInterface):
     """The host's end of the link: one command per write, the newest state per read, the link's counters."""
 
+    read_before_write = True
+
     def __init__(self, url: str, *, device_id: int, num_motors: int, connect_timeout_s: float = 2.0,
                  lost_limit: int = LOST_LIMIT):
         host, port = parse_device_url(url)
@@ -66,7 +68,9 @@ class UdpDriver(DriverInterface):
         self._socket.setblocking(False)
         self._start = time.perf_counter()
         self._sequence = 0
+        self._first_enabling = 0  # the sequence of the first command with ENABLE
         self._newest: protocol.State | None = None
+        self._unread = False  # the newest state has not been returned by read_encoders yet
         self._connected = False
         self.stopped = False  # the commands carry STOP (the host's fault or the link lost)
         self.comm_lost = False
@@ -79,9 +83,9 @@ class UdpDriver(DriverInterface):
     def read_encoders(self) -> np.ndarray | None:
         if not self._connected:
             self.connect()
-            return np.array(self._newest.angles)
-        if self._drain():
-            self._lost_in_a_row = 0
+        self._drain()
+        if self._unread:
+            self._unread, self._lost_in_a_row = False, 0
             return np.array(self._newest.angles)
         self.counters["lost"] += 1
         self._lost_in_a_row += 1
@@ -100,10 +104,14 @@ class UdpDriver(DriverInterface):
     # The link.
 
     def connect(self) -> None:
-        """Enables the device (zero currents) and waits for its first state; ValueError if none comes."""
+        """Probes the device (a command without ENABLE) until its first state comes; ValueError if none does.
+
+        The first command that enables it is the controller's first, computed from that reading: the
+        device never runs on the zero currents of a handshake.
+        """
         deadline = time.perf_counter() + self._timeout
         while time.perf_counter() < deadline:
-            self._send([0.0] * self._num_motors, enable=True, stop=False)
+            self._send([0.0] * self._num_motors, enable=False, stop=False)
             if self.wait_for_state(0.01) is not None:
                 self._connected = True
                 return
@@ -111,7 +119,9 @@ class UdpDriver(DriverInterface):
                          "(is `hapticsim emulate` or the board running there?)")
 
     def wait_for_state(self, timeout: float) -> float | None:
-        """Waits up to timeout s for a new state; the perf_counter time it was taken, or None."""
+        """Waits up to timeout s for the next state to arrive (those already there are taken first, unread);
+        the perf_counter time it arrived, or None."""
+        self._drain()
         end = time.perf_counter() + timeout
         while True:
             left = end - time.perf_counter()
@@ -141,7 +151,10 @@ class UdpDriver(DriverInterface):
         """{commands_sent, states_received, lost, corrupt, out_of_order, ..., command_success_rate, device}."""
         out = dict(self.counters)
         newest = self._newest
-        out["command_success_rate"] = (newest.commands_received / newest.ack) if newest and newest.ack else 0.0
+        # The device counts the commands of its peer from the first that enabled it (the probes before are
+        # not its peer's).
+        sent = newest.ack - self._first_enabling + 1 if newest and self._first_enabling else 0
+        out["command_success_rate"] = newest.commands_received / sent if sent > 0 else 0.0
         out["comm_loss"] = self.comm_lost
         if newest is not None:
             out["device"] = {"status": newest.status.name, "cause": newest.cause.name, "sample": newest.sample}
@@ -149,6 +162,8 @@ class UdpDriver(DriverInterface):
 
     def _send(self, currents, *, enable: bool, stop: bool) -> None:
         self._sequence += 1
+        if enable and not self._first_enabling:
+            self._first_enabling = self._sequence
         stamp = int((time.perf_counter() - self._start) * 1e6)
         packet = protocol.pack_command(protocol.Command(self._device_id, self._sequence, stamp, tuple(currents),
                                                         enable=enable, stop=stop))
@@ -189,5 +204,5 @@ class UdpDriver(DriverInterface):
         self.counters["states_received"] += 1
         if newest is not None:
             self.counters["sequence_gaps"] += state.sequence - newest.sequence - 1
-        self._newest = state
+        self._newest, self._unread = state, True
         return True

@@ -14,6 +14,7 @@ import sys
 from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid, cmd_grid_study
 from hapticsim.diagrams.app.cli_support import seconds
 from hapticsim.diagrams.app.device_commands import cmd_inspect, cmd_params, cmd_simulate, cmd_view
+from hapticsim.diagrams.app.realtime_commands import cmd_emulate, cmd_run
 from hapticsim.diagrams.app.safety_commands import cmd_safety_check
 from hapticsim.diagrams.app.study_commands import (
     cmd_bench,
@@ -200,10 +201,45 @@ def build_parser() -> argparse.ArgumentParser:
     safety.add_argument("--seed", type=int, default=0, help="the fuzz's random seed")
     safety.set_defaults(run=cmd_safety_check)
 
+    _add_realtime_commands(commands)
+
     bench = commands.add_parser("bench", help="benchmark the control loop and the closed-loop simulation")
     bench.add_argument("--json", help="also write the results here")
     bench.set_defaults(run=cmd_bench)
     return parser
+
+
+def _add_realtime_commands(commands) -> None:
+    emulate = commands.add_parser("emulate", help="the simulated device on the wall clock at 1 kHz, answering the "
+                                  "link protocol (docs/protocol.md) until --duration or Ctrl-C")
+    emulate.add_argument("device", choices=DEVICES)
+    emulate.add_argument("--bind", default="127.0.0.1", metavar="ADDRESS",
+                         help="address to listen on (default 127.0.0.1; any other is warned about)")
+    emulate.add_argument("--port", type=int, default=0, help="UDP port (default 0: a free one; see --port-file)")
+    emulate.add_argument("--port-file", help="write the port listened on to this file")
+    emulate.add_argument("--faults", metavar="SPEC", help="faults on the link, e.g. drop=0.02,burst=25@2.0,delay=3ms,"
+                         "duplicate=0.01,reorder=0.01,corrupt=0.01,freeze=1.0@3.0,crash@4.0 (docs/realtime.md)")
+    emulate.add_argument("--duration", type=seconds, help="serve this many seconds (default: until Ctrl-C)")
+    emulate.add_argument("--scenario", help="start from this scenario's configuration, test bed and simulated "
+                         "back-end (friction) (default: the device at home, free)")
+    emulate.add_argument("--seed", type=int, default=0, help="the faults' random seed")
+    emulate.add_argument("--json", help="also write the emulator's summary here")
+    emulate.add_argument("--normal-priority", action="store_true", help="do not ask for SCHED_FIFO scheduling")
+    emulate.set_defaults(run=cmd_emulate)
+
+    run = commands.add_parser("run", help="run a scenario's controller in real time against a device over the link")
+    run.add_argument("scenario", help="a built-in scenario name or a scenario YAML file")
+    run.add_argument("--device", required=True, metavar="udp://HOST:PORT", help="the device (or hapticsim emulate)")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario field (repeatable)")
+    run.add_argument("--duration", type=seconds, help="seconds (default: the scenario's); Ctrl-C stops the run, "
+                     "zeroes the currents and still writes the log and summary")
+    run.add_argument("--pacing", choices=("deadline", "drake"), default="deadline",
+                     help="deadline: a perf_counter deadline per period (default); drake: the Simulator's "
+                     "target real-time rate (keeps worse time, docs/realtime.md)")
+    run.add_argument("--json", help="write the summary JSON here (default: OUT/NAME.json)")
+    run.add_argument("--out", help="directory for the log and figure (default: out/NAME-run)")
+    run.add_argument("--normal-priority", action="store_true", help="do not ask for SCHED_FIFO scheduling")
+    run.set_defaults(run=cmd_run)
 
 
 def main(argv=None) -> int:

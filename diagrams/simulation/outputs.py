@@ -52,10 +52,14 @@ def plot_log(log: SimulationLog, path) -> Path:
     return Path(path)
 
 
-def save_run(log: SimulationLog, out_dir, json_path=None) -> dict:
-    """Writes DIR/NAME.npz, DIR/NAME.png and the summary (json_path or DIR/NAME.json); returns the summary."""
+def save_run(log: SimulationLog, out_dir, json_path=None, extra: dict | None = None) -> dict:
+    """Writes DIR/NAME.npz, DIR/NAME.png and the summary (json_path or DIR/NAME.json); returns the summary.
+
+    extra: further entries of the summary, over summarize's (a real-time run's timing, link, safety).
+    """
     out_dir = Path(out_dir)
     summary = summarize(log)
+    summary.update(extra or {})
     summary["log"] = str(save_log(log, out_dir / f"{log.name}.npz"))
     summary["figure"] = str(plot_log(log, out_dir / f"{log.name}.png"))
     write_json(json_path or out_dir / f"{log.name}.json", summary)

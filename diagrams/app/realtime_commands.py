@@ -1,0 +1,80 @@
+"""`hapticsim emulate DEVICE` and `hapticsim run SCENARIO --device udp://HOST:PORT` (diagrams/realtime)."""
+
+import json
+import signal
+import sys
+from pathlib import Path
+
+from hapticsim.diagrams.app.cli_support import check_outputs, emit, warn
+from hapticsim.diagrams.common.files import write_atomically
+from hapticsim.diagrams.realtime.emulator import Emulator, EmulatorSettings
+from hapticsim.diagrams.realtime.faults import parse_faults
+from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY
+from hapticsim.diagrams.realtime.runner import run_realtime
+from hapticsim.diagrams.scenarios.overrides import apply_overrides
+from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
+from hapticsim.diagrams.simulation.outputs import save_run
+
+LOOPBACK = "127.0.0.1"
+
+
+def _interrupt_on_sigterm() -> None:
+    """SIGTERM ends a run as Ctrl-C does: currents zero, the log and summary kept."""
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, handler)
+
+
+def _emulated_scenario(args) -> Scenario:
+    if args.scenario is None:
+        return Scenario(device=args.device).validate(f"device {args.device}")
+    name, scenario = load_scenario(args.scenario)
+    if scenario.device != args.device:
+        raise ValueError(f"--scenario {name} is of the {scenario.device} device, not {args.device}")
+    return scenario
+
+
+def cmd_emulate(args) -> int:
+    """Serves until --duration or Ctrl-C / SIGTERM; prints (and writes to --json) the emulator's summary."""
+    if not 0 <= args.port <= 65535:
+        raise ValueError(f"--port must be 0 (a free port) to 65535 (got {args.port})")
+    check_outputs(json_path=args.json)
+    if args.port_file:
+        check_outputs(json_path=args.port_file)
+    settings = EmulatorSettings(bind=args.bind, port=args.port, faults=parse_faults(args.faults), seed=args.seed,
+                                priority=None if args.normal_priority else REALTIME_PRIORITY)
+    if args.bind != LOOPBACK:
+        warn(f"listening on {args.bind}, not only on this machine ({LOOPBACK}): anyone who reaches it can "
+             "command the emulated device")
+    emulator = Emulator(_emulated_scenario(args), settings)
+    if args.port_file:
+        write_atomically(args.port_file, lambda tmp: Path(tmp).write_text(f"{emulator.port}\n"))
+    print(f"emulating {args.device} on udp://{args.bind}:{emulator.port}", file=sys.stderr, flush=True)
+    _interrupt_on_sigterm()
+    return emit(emulator.serve(args.duration), args.json)
+
+
+def cmd_run(args) -> int:
+    """Exit status 0 when the run lasted its duration, 1 when it ended in a fault, 130 when interrupted."""
+    name, scenario = load_scenario(args.scenario)
+    scenario = apply_overrides(scenario, args.set or [])
+    out = args.out or f"out/{name}-run"
+    check_outputs(out_dir=out, json_path=args.json)
+    duration = args.duration or scenario.duration
+    print(f"running {name} against {args.device} for {duration:g} s ...", file=sys.stderr, flush=True)
+    _interrupt_on_sigterm()
+    run = run_realtime(name, scenario, args.device, duration=duration, pacing=args.pacing,
+                       priority=None if args.normal_priority else REALTIME_PRIORITY)
+    summary = save_run(run.log, out, args.json, extra=run.summary_blocks())
+    print(json.dumps(summary, indent=2))
+    if run.ended == "interrupted":
+        print(f"hapticsim: interrupted at t = {summary['duration_s']:g} s; the log and summary up to then are "
+              f"in {out}", file=sys.stderr)
+        return 130
+    if run.ended == "fault":
+        print(f"hapticsim: the run ended in a fault ({run.safety['cause']}); the log and summary are in {out}",
+              file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,251 @@
+"""`hapticsim emulate DEVICE`: the device's firmware stand-in, the simulated device on the wall clock.
+
+Each 1 kHz tick (pacing.DeadlineClock) it takes the commands that arrived, runs its watchdog, sends its
+state (the encoders' reading of that instant) to its peer (docs/protocol.md, "The device's side"), then
+steps the simulated device (plant, current loop, friction, encoders: hardware/simulated_device.py) one
+period with the applied currents.
+Until the first enable the mechanism rests at its start configuration, as on its stand; from then on
+it moves under the currents, and falls when they are zero.
+"""
+
+import gc
+import math
+import os
+import socket
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import Simulator
+
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.realtime.faults import LinkFaults, OutgoingFaults
+from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY, DeadlineClock, realtime_priority, timing_summary
+from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.hardware import protocol
+from hapticsim.hardware.protocol import DeviceCause, DeviceStatus
+from hapticsim.hardware.simulated_device import SimulatedDevice
+from hapticsim.hardware.station import make_station
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
+
+WATCHDOG_S = 0.03  # s without a valid command from the peer: currents zero, FAULT WATCHDOG
+CRASH_EXIT_STATUS = 3
+
+
+@dataclass
+class EmulatorSettings:
+    bind: str = "127.0.0.1"
+    port: int = 0  # 0: a free port the OS picks
+    watchdog_s: float = WATCHDOG_S
+    faults: LinkFaults = field(default_factory=LinkFaults)
+    seed: int = 0  # the faults' random draws
+    priority: int | None = REALTIME_PRIORITY  # SCHED_FIFO priority of the loop when allowed; None: normal
+
+
+class EmulatedPlant:
+    """The scenario's device in its simulated station (its SimulatedDevice back-end, or the default one)."""
+
+    def __init__(self, scenario: Scenario):
+        device = get_device(scenario.device)
+        params = device.load_parameters(scenario.parameters or None)
+        model = device.make_model(params, passive=scenario.passive_compensation)
+        initial = device.initial_configuration(params, initial_q=scenario.initial_q,
+                                               initial_position=scenario.initial_position)
+        mechanism = device.mechanism(params, passive=scenario.passive_compensation)
+        backend = scenario.backend if isinstance(scenario.backend, SimulatedDevice) else SimulatedDevice()
+        self.period = scenario.controller.period
+        backend.time_step = self.period
+        self.num_motors = device.num_motors
+        self.station = make_station(backend, num_motors=device.num_motors, control_period=self.period,
+                                    mechanism=mechanism, attachment=scenario.test_bed,
+                                    anchor_position=device.handle_position_at(model, initial),
+                                    initial_angles=device.motor_angles_at(params, initial),
+                                    device_name=scenario.device)
+        diagram = self.station.diagram
+        self._context = diagram.CreateDefaultContext()
+        diagram.SetRandomContext(self._context, RandomGenerator(scenario.random_seed))
+        plant = self.station.mechanism.plant
+        plant_context = plant.GetMyMutableContextFromRoot(self._context)
+        plant.SetPositions(plant_context, mechanism.positions_at(plant, initial))
+        plant.SetVelocities(plant_context, np.zeros(plant.num_velocities()))
+        self._current = diagram.GetInputPort(MOTOR_CURRENT)
+        self._encoders = diagram.GetOutputPort(ENCODER_ANGLE)
+        self._current.FixValue(self._context, np.zeros(self.num_motors))
+        self._simulator = Simulator(diagram, self._context)
+        self._simulator.Initialize()
+        self.steps = 0
+
+    def angles(self) -> list[float]:
+        return self._encoders.Eval(self._context).tolist()
+
+    def step(self, currents) -> list[float]:
+        """One period with these motor currents (A); the encoder angles after it (rad)."""
+        self._current.FixValue(self._context, np.asarray(currents, dtype=float))
+        self.steps += 1
+        self._simulator.AdvanceTo(self.steps * self.period)
+        return self.angles()
+
+
+class Emulator:
+    """The device end of the link; `serve(duration)` runs it and returns its summary."""
+
+    def __init__(self, scenario: Scenario, settings: EmulatorSettings | None = None):
+        self.settings = settings or EmulatorSettings()
+        if not self.settings.watchdog_s > 0:
+            raise ValueError(f"the watchdog time must be positive (got {self.settings.watchdog_s} s)")
+        self.device = scenario.device
+        self.plant = EmulatedPlant(scenario)
+        self._id = protocol.device_id_for(scenario.device)
+        self._zero = [0.0] * self.plant.num_motors
+        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            self._socket.bind((self.settings.bind, self.settings.port))
+        except OSError as error:
+            self._socket.close()
+            raise ValueError(f"cannot listen on {self.settings.bind}:{self.settings.port}: {error}") from None
+        self._socket.setblocking(False)
+        self.port = self._socket.getsockname()[1]
+        self._watchdog_ticks = max(1, round(self.settings.watchdog_s / self.plant.period))
+        self._outgoing = OutgoingFaults(self.settings.faults, self._send_to_peer, self.settings.seed)
+        self._peer = None
+        self.status, self.cause = DeviceStatus.DISABLED, DeviceCause.NONE
+        self._currents, self._previous_enable, self._moving = list(self._zero), False, False
+        self._ack = self._received = self._sample = self._sequence = 0
+        self._last_command = (0, 0.0)  # (tick, perf_counter time) of the last valid command from the peer
+        self._angles = self.plant.angles()
+        self.counters = dict(commands=0, foreign=0, corrupt=0, out_of_order=0, peers=0, probes=0)
+        self.events: list[dict] = []
+        self._clock = DeadlineClock(self.plant.period)
+        self._tick = 0
+        self.scheduling = "normal"
+
+    def serve(self, duration: float | None = None) -> dict:
+        """Serves until duration s have passed (None: until a KeyboardInterrupt); ends with currents zero."""
+        if duration is not None and not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration must be a positive finite number of seconds (got {duration})")
+        ticks = math.inf if duration is None else round(duration / self.plant.period)
+        interrupted, collecting = False, gc.isenabled()
+        gc.disable()  # a cyclic collection in the loop is a late tick
+        with realtime_priority(self.settings.priority) as self.scheduling:
+            self._clock.set_origin(time.perf_counter())
+            try:
+                while self._tick < ticks:
+                    self._tick += 1
+                    self._clock.wait(self._tick)
+                    self._one_tick(self._tick)
+            except KeyboardInterrupt:
+                interrupted = True
+            finally:
+                self._shut_down()
+                if collecting:
+                    gc.enable()
+        return self.summary(interrupted)
+
+    def _one_tick(self, k: int) -> None:
+        t = k * self.plant.period
+        faults = self.settings.faults
+        if faults.crash_at is not None and t >= faults.crash_at:
+            os._exit(CRASH_EXIT_STATUS)  # a crash: no last packet, no clean-up
+        self._receive(k)
+        self._watchdog(k)
+        # The reading of this instant goes out first, so that it leaves on the tick whatever the step costs.
+        if self._peer is not None:
+            self._outgoing.send(self._state_packet(t), t)
+        self._outgoing.flush(t)
+        currents = self._currents if self.status == DeviceStatus.ENABLED else self._zero
+        angles = self.plant.step(currents) if self._moving else self._angles
+        if not faults.frozen(t):
+            self._sample += 1
+            self._angles = angles
+
+    def _receive(self, k: int) -> None:
+        while True:
+            try:
+                data, sender = self._socket.recvfrom(256)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:  # ICMP port unreachable from a state sent to a peer that is gone
+                continue
+            try:
+                command = protocol.unpack_command(data)
+            except ValueError:
+                self.counters["corrupt"] += 1
+                continue
+            if command.device_id != self._id or len(command.currents) != self.plant.num_motors:
+                self.counters["corrupt"] += 1
+                continue
+            if self._peer is None and not command.enable:
+                self.counters["probes"] += 1  # answered, not acted on: the host reads before it enables
+                self._reply(self._state_packet(k * self.plant.period), sender)
+                continue
+            if self._peer is None and not command.stop:
+                self._peer, self._previous_enable, self._ack, self._received = sender, False, 0, 0
+                self.counters["peers"] += 1
+            if sender != self._peer:
+                self.counters["foreign"] += 1
+            elif command.sequence <= self._ack:
+                self.counters["out_of_order"] += 1
+            else:
+                self._apply(command, k)
+
+    def _apply(self, command: protocol.Command, k: int) -> None:
+        self._ack, self._last_command = command.sequence, (k, time.perf_counter())
+        self._received += 1
+        self.counters["commands"] += 1
+        if command.stop:
+            if (self.status, self.cause) != (DeviceStatus.FAULT, DeviceCause.STOP):
+                self.events.append({"event": "STOP", "t_s": k * self.plant.period})
+            self.status, self.cause = DeviceStatus.FAULT, DeviceCause.STOP
+        elif command.enable and not self._previous_enable:
+            self.status, self.cause, self._moving = DeviceStatus.ENABLED, DeviceCause.NONE, True
+        elif not command.enable and self.status == DeviceStatus.ENABLED:
+            self.status = DeviceStatus.DISABLED
+        self._previous_enable = command.enable
+        self._currents = list(command.currents) if self.status == DeviceStatus.ENABLED else list(self._zero)
+
+    def _watchdog(self, k: int) -> None:
+        last_tick, last_time = self._last_command
+        if self._peer is None or k - last_tick < self._watchdog_ticks:
+            return
+        self._peer = None  # released: a restarted host may enable the device again
+        if self.status == DeviceStatus.ENABLED:
+            self.status, self.cause, self._currents = DeviceStatus.FAULT, DeviceCause.WATCHDOG, list(self._zero)
+            # The currents of tick k are the first zero ones.
+            self.events.append({"event": "WATCHDOG", "t_s": k * self.plant.period,
+                                "ticks_since_command": k - last_tick,
+                                "ms_since_command": (time.perf_counter() - last_time) * 1e3})
+
+    def _state_packet(self, t: float) -> bytes:
+        self._sequence += 1
+        return protocol.pack_state(protocol.State(self._id, self._sequence, int(round(t * 1e6)), self._sample,
+                                                  self._ack, self._received, tuple(self._angles), self.status,
+                                                  self.cause))
+
+    def _send_to_peer(self, packet: bytes) -> None:
+        if self._peer is not None:
+            self._reply(packet, self._peer)
+
+    def _reply(self, packet: bytes, address) -> None:
+        try:
+            self._socket.sendto(packet, address)
+        except OSError:
+            pass
+
+    def _shut_down(self) -> None:
+        """Currents zero (the plant's amplifiers commanded zero), a last state to the peer, the socket closed."""
+        self._currents = list(self._zero)
+        if self.status == DeviceStatus.ENABLED:
+            self.status = DeviceStatus.DISABLED
+        if self._moving:
+            self.plant.step(self._zero)
+        if self._peer is not None:
+            self._send_to_peer(self._state_packet(self._tick * self.plant.period))
+        self._socket.close()
+
+    def summary(self, interrupted: bool = False) -> dict:
+        return {"device": self.device, "address": f"{self.settings.bind}:{self.port}", "interrupted": interrupted,
+                "served_s": self._tick * self.plant.period, "status": self.status.name, "cause": self.cause.name,
+                "currents_at_end_A": list(self._currents), "states_sent": self._sequence,
+                "packets": dict(self.counters), "injected": dict(self._outgoing.counts), "events": self.events,
+                "scheduling": self.scheduling, "timing": timing_summary(self._clock.starts, self._clock.deadlines, self.plant.period)}

@@ -1,0 +1,182 @@
+"""`hapticsim run SCENARIO --device udp://HOST:PORT`: the scenario's controller on the wall clock against the link.
+
+The scenario's Diagram is built as for `simulate`, with the `!Driver` back-end (hardware/udp_driver.py)
+and a tap, LinkGuard, that turns the link's COMM_LOSS into the controller's `safety_stop`: the
+controller Diagram itself is unchanged. A Drake Simulator steps it period by period and its monitor
+paces each step (pacing.py), so every exchange with the device starts on its wall-clock deadline:
+"deadline" sleeps and spins to it, "drake" leaves it to Simulator.set_target_realtime_rate(1) (kept for
+the comparison in docs/realtime.md; it keeps worse time). The deadlines sit half a period after the
+device's states arrive, so jitter of either side up to half a period loses no state.
+
+A fault (the supervisor's, or COMM_LOSS) makes every command carry STOP with zero currents; the run
+ends `after_fault_s` later. Ctrl-C ends it too; either way the device is sent zero currents and the log
+up to then is kept.
+"""
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+from pydrake.systems.framework import LeafSystem
+
+from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, SAFETY_ENABLE, SAFETY_STOP
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY, DeadlineClock, realtime_priority, timing_summary
+from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.diagrams.simulation.run import (
+    SimulationInterrupted,
+    SimulationLog,
+    advance,
+    build_scenario,
+    safety_summary,
+)
+from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE
+from hapticsim.hardware.udp_driver import Driver
+from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
+
+PACINGS = ("deadline", "drake")
+AFTER_FAULT_S = 0.1  # s the run goes on after a fault, the currents zero, before it ends
+
+
+class LinkGuard(LeafSystem):
+    """The tap between the link's station and the controller (build_scenario's `tap`).
+
+    .. pydrake_system::
+
+        name: LinkGuard
+        input_ports:
+        - encoder_angle
+        - encoder_sample
+        - desired_force
+        output_ports:
+        - encoder_angle
+        - encoder_sample
+        - desired_force
+        - safety_enable
+        - safety_stop
+
+    Passes the readings and the desired force through; safety_enable is 1; safety_stop (1,) becomes 1
+    at the first period after the driver declared COMM_LOSS, and stays.
+    """
+
+    def __init__(self, num_motors: int, period: float):
+        super().__init__()
+        self.driver = None  # the UdpDriver, attached once the station is built
+        for name, size in ((ENCODER_ANGLE, num_motors), (ENCODER_SAMPLE, 1), (DESIRED_FORCE, 3)):
+            port = self.DeclareVectorInputPort(name, size)
+            self.DeclareVectorOutputPort(name, size, lambda context, output, port=port: output.SetFromVector(
+                port.Eval(context)), prerequisites_of_calc={port.ticket()})
+        self.DeclareVectorOutputPort(SAFETY_ENABLE, 1, lambda context, output: output.SetAtIndex(0, 1.0),
+                                     prerequisites_of_calc={self.nothing_ticket()})
+        stop = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort(SAFETY_STOP, stop)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+
+    def _update(self, context, discrete_state):
+        if self.driver is not None and self.driver.comm_lost:
+            discrete_state.set_value(0, [1.0])
+
+
+@dataclass
+class RealtimeRun:
+    """A run against the link: its log (as simulate's), and how it kept time, the link and safety."""
+
+    log: SimulationLog
+    pacing: str
+    ended: str  # "duration", "fault" or "interrupted"
+    timing: dict
+    link: dict
+    safety: dict
+    scheduling: str = "normal"
+    comm_loss_time_s: float | None = None
+
+    def summary_blocks(self) -> dict:
+        return {"pacing": self.pacing, "scheduling": self.scheduling, "ended": self.ended, "timing": self.timing,
+                "link": self.link, "safety": self.safety}
+
+
+class _Pacer:
+    """The Simulator's monitor: holds each step to its deadline, watches for a fault, ends the run after it."""
+
+    def __init__(self, built, driver, pacing: str, after_fault_s: float):
+        self.period = built.scenario.controller.period
+        self.clock = DeadlineClock(self.period)
+        self.driver, self.pacing = driver, pacing
+        self._state_port = built.controller.GetOutputPort("safety_state")
+        self._controller = built.controller
+        self._after_ticks = max(1, round(after_fault_s / self.period))
+        self.fault_tick = None
+        self.comm_loss_time = None
+        self.ended_by_fault = False
+
+    def __call__(self, context):
+        k = round(context.get_time() / self.period)
+        if k == 0:
+            self.clock.set_origin(time.perf_counter())
+        elif k == 1:
+            # The device streams its states since the first command (tick 0) enabled it: the deadlines
+            # from here on half a period after a state's arrival.
+            arrival = self.driver.wait_for_state(0.05) or time.perf_counter()
+            self.clock.set_origin(arrival + 0.5 * self.period - self.period)
+        self._watch(context, k)
+        if self.pacing == "deadline":
+            self.clock.wait(k)
+        else:  # the Simulator paces; record when each step begins
+            self.clock.starts.append(time.perf_counter())
+            self.clock.deadlines.append(self.clock.origin + k * self.period)
+
+    def _watch(self, context, k: int) -> None:
+        if self.driver.comm_lost and self.comm_loss_time is None:
+            self.comm_loss_time = k * self.period
+        if self.fault_tick is None:
+            state = self._state_port.Eval(self._controller.GetMyContextFromRoot(context))[0]
+            if state == float(SafetyState.FAULT) or self.driver.comm_lost:
+                self.fault_tick = k
+                self.driver.stop()
+        elif k - self.fault_tick >= self._after_ticks:
+            self.ended_by_fault = True
+            raise KeyboardInterrupt  # ends the run; advance() keeps the log
+
+
+def _link_scenario(name: str, scenario: Scenario, url: str | None) -> Scenario:
+    if url is not None:
+        backend = scenario.backend if isinstance(scenario.backend, Driver) else Driver()
+        scenario = dataclasses.replace(scenario, backend=dataclasses.replace(backend, url=url))
+    elif not isinstance(scenario.backend, Driver):
+        raise ValueError(f"scenario {name}: give the device's URL (--device udp://HOST:PORT) or a !Driver backend")
+    if scenario.test_bed.needs_plant:
+        raise ValueError(f"scenario {name}: a {type(scenario.test_bed).__name__} test bed needs the simulated "
+                         "device; a run over the link takes a !Free one")
+    return scenario.validate(name)
+
+
+def run_realtime(name: str, scenario: Scenario, url: str | None = None, *, duration: float | None = None,
+                 pacing: str = "deadline", after_fault_s: float = AFTER_FAULT_S,
+                 priority: int | None = REALTIME_PRIORITY) -> RealtimeRun:
+    """Runs the scenario against the device at url (udp://HOST:PORT; None: the scenario's !Driver) for
+    `duration` s (default the scenario's), at SCHED_FIFO `priority` when allowed (None: normal).
+    ValueError if the device does not answer."""
+    if pacing not in PACINGS:
+        raise ValueError(f"pacing must be one of {', '.join(PACINGS)} (got {pacing!r})")
+    scenario = _link_scenario(name, scenario, url)
+    guard = LinkGuard(get_device(scenario.device).num_motors, scenario.controller.period)
+    built = build_scenario(name, scenario, tap=guard)
+    driver = guard.driver = built.station.driver
+    pacer = _Pacer(built, driver, pacing, after_fault_s)
+    ended = "duration"
+    with realtime_priority(priority) as scheduling:
+        try:
+            log = advance(built, scenario.duration if duration is None else duration, monitor=pacer,
+                          realtime_rate=1.0 if pacing == "drake" else 0.0)
+        except SimulationInterrupted as stop:
+            log, ended = stop.log, "fault" if pacer.ended_by_fault else "interrupted"
+        finally:
+            driver.close()
+    log.interrupted = ended == "interrupted"
+    safety = safety_summary(log.time, log.signals)
+    if pacer.comm_loss_time is not None and (safety["fault_time_s"] is None or safety["cause"] == "SOFTWARE"
+                                             or pacer.comm_loss_time <= safety["fault_time_s"]):
+        safety["cause"] = FaultCause.COMM_LOSS.name
+    return RealtimeRun(log, pacing, ended, timing_summary(pacer.clock.starts, pacer.clock.deadlines, pacer.period),
+                       driver.summary(), safety, scheduling, pacer.comm_loss_time)
+
