@@ -48,7 +48,8 @@ def cmd_emulate(args) -> int:
     if args.bind != LOOPBACK:
         warn(f"listening on {args.bind}, not only on this machine ({LOOPBACK}): anyone who reaches it can "
              "command the emulated device")
-    emulator = Emulator(_emulated_scenario(args), settings)
+    emulator = Emulator(_emulated_scenario(args), settings,
+                        notify=lambda message: print(f"hapticsim: {message}", file=sys.stderr, flush=True))
     if args.port_file:
         write_atomically(args.port_file, lambda tmp: Path(tmp).write_text(f"{emulator.port}\n"))
     print(f"emulating {args.device} on udp://{args.bind}:{emulator.port}", file=sys.stderr, flush=True)

@@ -90,8 +90,10 @@ class EmulatedPlant:
 class Emulator:
     """The device end of the link; `serve(duration)` runs it and returns its summary."""
 
-    def __init__(self, scenario: Scenario, settings: EmulatorSettings | None = None):
+    def __init__(self, scenario: Scenario, settings: EmulatorSettings | None = None, notify=None):
+        """notify(message), if given, hears of each peer that enables the device and of each fault."""
         self.settings = settings or EmulatorSettings()
+        self._notify = notify or (lambda message: None)
         if not self.settings.watchdog_s > 0:
             raise ValueError(f"the watchdog time must be positive (got {self.settings.watchdog_s} s)")
         self.device = scenario.device
@@ -118,6 +120,7 @@ class Emulator:
         self.events: list[dict] = []
         self._clock = DeadlineClock(self.plant.period)
         self._tick = 0
+        self._link_start = None  # the tick the first peer enabled the device: the faults' time 0
         self.scheduling = "normal"
 
     def serve(self, duration: float | None = None) -> dict:
@@ -145,17 +148,24 @@ class Emulator:
     def _one_tick(self, k: int) -> None:
         t = k * self.plant.period
         faults = self.settings.faults
-        if faults.crash_at is not None and t >= faults.crash_at:
-            os._exit(CRASH_EXIT_STATUS)  # a crash: no last packet, no clean-up
         self._receive(k)
+        # The faults' clock starts when the first peer enables the device.
+        link_t = None if self._link_start is None else (k - self._link_start) * self.plant.period
+        if link_t is not None and faults.crash_at is not None and link_t >= faults.crash_at:
+            os._exit(CRASH_EXIT_STATUS)  # a crash: no last packet, no clean-up
         self._watchdog(k)
         # The reading of this instant goes out first, so that it leaves on the tick whatever the step costs.
         if self._peer is not None:
-            self._outgoing.send(self._state_packet(t), t)
-        self._outgoing.flush(t)
+            packet = self._state_packet(t)
+            if link_t is None:
+                self._send_to_peer(packet)
+            else:
+                self._outgoing.send(packet, link_t)
+        if link_t is not None:
+            self._outgoing.flush(link_t)
         currents = self._currents if self.status == DeviceStatus.ENABLED else self._zero
         angles = self.plant.step(currents) if self._moving else self._angles
-        if not faults.frozen(t):
+        if link_t is None or not faults.frozen(link_t):
             self._sample += 1
             self._angles = angles
 
@@ -182,6 +192,9 @@ class Emulator:
             if self._peer is None and not command.stop:
                 self._peer, self._previous_enable, self._ack, self._received = sender, False, 0, 0
                 self.counters["peers"] += 1
+                self._notify(f"peer {sender[0]}:{sender[1]} enabled the device")
+                if self._link_start is None:
+                    self._link_start = k
             if sender != self._peer:
                 self.counters["foreign"] += 1
             elif command.sequence <= self._ack:
@@ -196,6 +209,7 @@ class Emulator:
         if command.stop:
             if (self.status, self.cause) != (DeviceStatus.FAULT, DeviceCause.STOP):
                 self.events.append({"event": "STOP", "t_s": k * self.plant.period})
+                self._notify("the host sent STOP: currents zero")
             self.status, self.cause = DeviceStatus.FAULT, DeviceCause.STOP
         elif command.enable and not self._previous_enable:
             self.status, self.cause, self._moving = DeviceStatus.ENABLED, DeviceCause.NONE, True
@@ -215,6 +229,7 @@ class Emulator:
             self.events.append({"event": "WATCHDOG", "t_s": k * self.plant.period,
                                 "ticks_since_command": k - last_tick,
                                 "ms_since_command": (time.perf_counter() - last_time) * 1e3})
+            self._notify(f"watchdog: no command for {k - last_tick} ms, currents zero")
 
     def _state_packet(self, t: float) -> bytes:
         self._sequence += 1

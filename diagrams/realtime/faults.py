@@ -9,7 +9,8 @@
     freeze=D@T      the encoders frozen for D s from T s on: same angles, same sample counter (repeatable)
     crash@T         the process exits at T s, at once, with no last packet (exit status 3)
 
-T is the emulator's time since it started serving. Probabilities draw from one seeded generator.
+T is the time since the first peer enabled the emulator (the link's start); before it, no fault acts.
+Probabilities draw from one seeded generator.
 """
 
 import random
