@@ -5,7 +5,11 @@ Timings on a shared machine are noisy; every figure is a median over repetitions
 
 import gc
 import multiprocessing
+import os
+import signal
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -21,6 +25,7 @@ from hapticsim.diagrams.devices.delta.inspection import home_position
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.five_link.controller import DESIRED_FORCE, make_five_link_controller
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
+from hapticsim.diagrams.realtime.runner import run_realtime
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate, station_alone
 from hapticsim.diagrams.studies.calibration.procedure import (
@@ -180,6 +185,34 @@ def calibration_parallel_efficiency(workers: int = 2, vertices: int = 16) -> dic
             "workers": workers, "vertices": vertices}
 
 
+def realtime_loop(duration: float = 10.0) -> dict:
+    """five-link-hold for `duration` s in real time against `hapticsim emulate` (a child process on 127.0.0.1):
+    {period_p99_ms, deadline_misses_per_10k, command_success_rate, timing, link, scheduling}."""
+    with tempfile.TemporaryDirectory() as tmp:
+        port_file = Path(tmp) / "port"
+        emulator = subprocess.Popen([sys.executable, "-m", "hapticsim.diagrams.app.cli", "emulate", "five-link",
+                                     "--scenario", "five-link-hold", "--port", "0", "--port-file", str(port_file),
+                                     "--duration", str(duration + 120)],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            start = time.monotonic()
+            while not port_file.exists() and emulator.poll() is None and time.monotonic() - start < 120:
+                time.sleep(0.1)
+            if not port_file.exists():
+                raise RuntimeError("hapticsim emulate did not start")
+            name, scenario = load_scenario("five-link-hold")
+            run = run_realtime(name, scenario, f"udp://127.0.0.1:{int(port_file.read_text())}", duration=duration)
+        finally:
+            if emulator.poll() is None:
+                os.kill(emulator.pid, signal.SIGINT)
+            emulator.wait(timeout=30)
+    ticks = max(1, run.timing["ticks"])
+    return {"period_p99_ms": run.timing["period_ms"]["p99"],
+            "deadline_misses_per_10k": 1e4 * run.timing["deadline_misses"] / ticks,
+            "command_success_rate": run.link["command_success_rate"], "scheduling": run.scheduling,
+            "ended": run.ended, "timing": run.timing, "link": run.link}
+
+
 def run_bench(progress=print) -> dict:
     progress("controller tick ...")
     tick = controller_tick_us()
@@ -204,7 +237,11 @@ def run_bench(progress=print) -> dict:
     efficiency = calibration_parallel_efficiency()
     progress(f"  {efficiency['efficiency']:.2f} ({efficiency['wall_s']['1']:.1f} s on 1, "
              f"{efficiency['wall_s']['2']:.1f} s on 2)")
-    return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick,
+    progress("real-time loop: five-link-hold for 10 s against hapticsim emulate ...")
+    realtime = realtime_loop()
+    progress(f"  period p99 {realtime['period_p99_ms']:.3f} ms, {realtime['deadline_misses_per_10k']:.1f} deadline "
+             f"misses per 10k, command success {realtime['command_success_rate']:.4f} ({realtime['scheduling']})")
+    return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick, "realtime_loop": realtime,
             "five_link_realtime_factor": loops["five_link"]["closed_loop"]["median"],
             "delta_realtime_factor": loops["delta"]["closed_loop"]["median"],
             "delta_operator_hand_realtime_factor": hand["median"],
