@@ -110,7 +110,7 @@ class Emulator:
         self.port = self._socket.getsockname()[1]
         self._watchdog_ticks = max(1, round(self.settings.watchdog_s / self.plant.period))
         self._outgoing = OutgoingFaults(self.settings.faults, self._send_to_peer, self.settings.seed)
-        self._peer = None
+        self._peer = self._armed = None  # the peer, and the address whose last command was a probe
         self.status, self.cause = DeviceStatus.DISABLED, DeviceCause.NONE
         self._currents, self._previous_enable, self._moving = list(self._zero), False, False
         self._ack = self._received = self._sample = self._sequence = 0
@@ -187,10 +187,13 @@ class Emulator:
                 continue
             if self._peer is None and not command.enable:
                 self.counters["probes"] += 1  # answered, not acted on: the host reads before it enables
+                self._armed = sender
                 self._reply(self._state_packet(k * self.plant.period), sender)
                 continue
-            if self._peer is None and not command.stop:
-                self._peer, self._previous_enable, self._ack, self._received = sender, False, 0, 0
+            # A new peer is a rising edge of ENABLE: a command without it (a probe), then one with it. A host
+            # that stalled past the watchdog and goes on sending ENABLE is not taken back.
+            if self._peer is None and sender == self._armed and not command.stop:
+                self._peer, self._armed, self._previous_enable, self._ack, self._received = sender, None, False, 0, 0
                 self.counters["peers"] += 1
                 self._notify(f"peer {sender[0]}:{sender[1]} enabled the device")
                 if self._link_start is None:

@@ -166,8 +166,9 @@ def run_realtime(name: str, scenario: Scenario, url: str | None = None, *, durat
     ended = "duration"
     with realtime_priority(priority) as scheduling:
         try:
+            # The device gets its last command (zero currents, disabled) before the log is collected.
             log = advance(built, scenario.duration if duration is None else duration, monitor=pacer,
-                          realtime_rate=1.0 if pacing == "drake" else 0.0)
+                          realtime_rate=1.0 if pacing == "drake" else 0.0, stepped=driver.close)
         except SimulationInterrupted as stop:
             log, ended = stop.log, "fault" if pacer.ended_by_fault else "interrupted"
         finally:

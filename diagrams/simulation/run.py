@@ -295,10 +295,12 @@ def simulate(name: str, scenario: Scenario, *, duration: float | None = None, me
     return advance(built, end, monitor=monitor, realtime_rate=1.0 if meshcat is not None else 0.0)
 
 
-def advance(built: BuiltScenario, end: float, *, monitor=None, realtime_rate: float = 0.0) -> SimulationLog:
+def advance(built: BuiltScenario, end: float, *, monitor=None, realtime_rate: float = 0.0,
+            stepped=None) -> SimulationLog:
     """Runs a built scenario from its initial context to `end` s and returns its log (see simulate).
 
-    realtime_rate: the Simulator's target real-time rate (0: as fast as it goes).
+    realtime_rate: the Simulator's target real-time rate (0: as fast as it goes). stepped: called with no
+    arguments once the stepping ends (at its end or interrupted), before the log is collected.
     """
     if not (isinstance(end, (int, float)) and math.isfinite(end) and end > 0):
         raise ValueError(f"duration must be a positive finite number of seconds (got {end!r})")
@@ -315,7 +317,11 @@ def advance(built: BuiltScenario, end: float, *, monitor=None, realtime_rate: fl
     collecting = gc.isenabled()
     gc.disable()
     try:
-        simulator.AdvanceTo(end)
+        try:
+            simulator.AdvanceTo(end)
+        finally:
+            if stepped is not None:
+                stepped()
     except KeyboardInterrupt:
         # The loggers hold every tick published before the interrupt: keep them.
         log = _collect(built, context, time.perf_counter() - start, interrupted=True)
@@ -367,7 +373,7 @@ def summarize(log: SimulationLog) -> dict:
         "duration_s": float(log.time[-1]),
         "interrupted": log.interrupted,
         "realtime_factor": log.realtime_factor,
-        "backend": _backend_label(log.scenario.backend),
+        "backend": {SimulatedDevice: "sim", DriverStub: "stub"}.get(type(log.scenario.backend), "link"),
         "max_abs_current_A": float(np.abs(current).max()),
         "saturated_fraction": saturated_fraction(current, log.scenario.controller.max_current),
         "fault": bool(log.signals["fault"].max() > 0),
@@ -375,12 +381,6 @@ def summarize(log: SimulationLog) -> dict:
     out["safety"] = safety_summary(log.time, log.signals)
     out.update(log.scenario.test_bed.summarize(log.time, log.signals, log.scenario))
     return out
-
-
-def _backend_label(backend) -> str:
-    if isinstance(backend, SimulatedDevice):
-        return "sim"
-    return "stub" if isinstance(backend, DriverStub) else "link"
 
 
 def safety_summary(times: np.ndarray, signals: dict) -> dict:

@@ -1,0 +1,101 @@
+"""The emulator's side of the protocol, tick by tick with no wall clock: probe, enable, one peer, the
+watchdog and its latch, STOP."""
+
+import socket
+
+import pytest
+
+from hapticsim.diagrams.realtime.emulator import Emulator
+from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.hardware import protocol
+from hapticsim.hardware.protocol import DeviceCause, DeviceStatus
+
+ID = protocol.device_id_for("five-link")
+
+
+class Host:
+    def __init__(self, port):
+        self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.socket.settimeout(1.0)
+        self.address, self.sequence = ("127.0.0.1", port), 0
+
+    def send(self, currents=(0.0, 0.0, 0.0), enable=True, stop=False, device_id=ID):
+        self.sequence += 1
+        self.socket.sendto(protocol.pack_command(protocol.Command(device_id, self.sequence, 0, currents,
+                                                                  enable=enable, stop=stop)), self.address)
+
+    def states(self) -> list[protocol.State]:
+        self.socket.setblocking(False)
+        out = []
+        try:
+            while True:
+                out.append(protocol.unpack_state(self.socket.recv(256)))
+        except BlockingIOError:
+            return out
+        finally:
+            self.socket.settimeout(1.0)
+
+
+@pytest.fixture
+def emulator():
+    device = Emulator(Scenario(device="five-link").validate())
+    device._tick = 0
+    yield device
+    device._socket.close()
+
+
+def _ticks(emulator, n):
+    for _ in range(n):
+        emulator._tick += 1
+        emulator._one_tick(emulator._tick)
+
+
+def test_probe_enable_watchdog_latch_and_stop(emulator):
+    host, other = Host(emulator.port), Host(emulator.port)
+    host.send(enable=False)  # a probe: answered with one state, nothing else
+    _ticks(emulator, 1)
+    (state,) = host.states()
+    assert state.status == DeviceStatus.DISABLED and emulator.counters["probes"] == 1
+    host.send((0.1, 0.2, 0.3))  # the rising edge: host is the peer
+    _ticks(emulator, 1)
+    assert emulator.status == DeviceStatus.ENABLED and emulator._currents == pytest.approx([0.1, 0.2, 0.3])
+    other.send((1.0, 1.0, 1.0))  # not the peer: counted, not obeyed
+    _ticks(emulator, 1)
+    assert emulator.counters["foreign"] == 1 and emulator._currents == pytest.approx([0.1, 0.2, 0.3])
+    assert other.states() == [] and len(host.states()) == 2  # states go to the peer alone
+    # No command for 30 ticks: FAULT WATCHDOG on the 30th, currents zero, the peer released.
+    _ticks(emulator, 28)
+    assert emulator.status == DeviceStatus.ENABLED
+    _ticks(emulator, 1)
+    assert (emulator.status, emulator.cause) == (DeviceStatus.FAULT, DeviceCause.WATCHDOG)
+    assert emulator._currents == [0.0, 0.0, 0.0] and emulator.events[-1]["ticks_since_command"] == 30
+    # The stalled host goes on sending ENABLE: it is not taken back, the fault stays latched.
+    host.send((0.1, 0.2, 0.3))
+    _ticks(emulator, 1)
+    assert emulator.status == DeviceStatus.FAULT and emulator.counters["foreign"] == 2
+    # A probe then an enable: a new rising edge clears it.
+    host.send(enable=False)
+    host.send((0.1, 0.2, 0.3))
+    _ticks(emulator, 1)
+    assert (emulator.status, emulator.cause) == (DeviceStatus.ENABLED, DeviceCause.NONE)
+    host.send(stop=True)
+    _ticks(emulator, 1)
+    assert (emulator.status, emulator.cause) == (DeviceStatus.FAULT, DeviceCause.STOP)
+    assert emulator._currents == [0.0, 0.0, 0.0]
+    states = host.states()
+    # The state carries the device's sample counter (one per tick) and the acknowledged command.
+    assert states[-1].ack == host.sequence and states[-1].sample == emulator._tick - 1
+
+
+def test_bad_commands_are_counted_not_obeyed(emulator):
+    host = Host(emulator.port)
+    host.send(enable=False)
+    host.send((0.5, 0.5, 0.5))
+    _ticks(emulator, 1)
+    host.send((2.0, 2.0, 2.0), device_id=ID + 1)  # another device's
+    host.socket.sendto(b"\x00" * protocol.COMMAND_SIZE, host.address)
+    packet = bytearray(protocol.pack_command(protocol.Command(ID, 99, 0, (2.0, 2.0, 2.0))))
+    packet[30] ^= 0x40  # a flipped bit: the CRC fails
+    host.socket.sendto(bytes(packet), host.address)
+    _ticks(emulator, 1)
+    assert emulator.counters["corrupt"] == 3 and emulator._currents == pytest.approx([0.5, 0.5, 0.5])
