@@ -14,6 +14,7 @@ from hapticsim.diagrams.realtime.runner import run_realtime
 from hapticsim.diagrams.scenarios.overrides import apply_overrides
 from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
 from hapticsim.diagrams.simulation.outputs import save_run
+from hapticsim.hardware.udp_driver import parse_device_url
 
 LOOPBACK = "127.0.0.1"
 
@@ -59,6 +60,7 @@ def cmd_emulate(args) -> int:
 
 def cmd_run(args) -> int:
     """Exit status 0 when the run lasted its duration, 1 when it ended in a fault, 130 when interrupted."""
+    parse_device_url(args.device)
     name, scenario = load_scenario(args.scenario)
     scenario = apply_overrides(scenario, args.set or [])
     out = args.out or f"out/{name}-run"
