@@ -4,6 +4,7 @@ Layered, each package importing only the ones below it (checked by import-linter
 
     app          the command line, the report, the benchmarks
     studies      evaluations, experiments, optimization and calibration, over simulations and models
+    realtime     the wall clock: a scenario's controller at 1 kHz over the link, the device emulator
     simulation   a scenario's diagram built, simulated, logged and summarized
     scenarios    the Scenario dataclass, built-in scenarios, overrides
     devices      one package per device and their registry

@@ -112,7 +112,8 @@ class UdpDriver(DriverInterface):
         deadline = time.perf_counter() + self._timeout
         while time.perf_counter() < deadline:
             self._send([0.0] * self._num_motors, enable=False, stop=False)
-            if self.wait_for_state(0.01) is not None:
+            self.wait_for_state(0.01)
+            if self._newest is not None:  # arrived during the wait, or before it
                 self._connected = True
                 return
         raise ValueError(f"no answer from the device at {self.url} within {self._timeout:g} s "

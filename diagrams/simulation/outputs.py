@@ -45,7 +45,9 @@ def plot_log(log: SimulationLog, path) -> Path:
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    fig.suptitle(f"{log.name}  ({'simulated device' if 'joint_angle' in s else 'driver stub'})")
+    backend = {"SimulatedDevice": "simulated device", "DriverStub": "driver stub"}.get(
+        type(log.scenario.backend).__name__, "device over the link")
+    fig.suptitle(f"{log.name}  ({backend})")
     fig.tight_layout()
 
     save_png(fig, path)

@@ -1,0 +1,113 @@
+"""UdpDriver against a device played by the test on 127.0.0.1: probe, newest state, counters, COMM_LOSS."""
+
+import socket
+
+import numpy as np
+import pytest
+
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.test_beds import Free
+from hapticsim.hardware import protocol
+from hapticsim.hardware.station import make_station
+from hapticsim.hardware.station_contract import contract_ports
+from hapticsim.hardware.udp_driver import LOST_LIMIT, Driver, UdpDriver, parse_device_url
+
+ID = protocol.device_id_for("five-link")
+
+
+class Device:
+    def __init__(self):
+        self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.socket.bind(("127.0.0.1", 0))
+        self.socket.settimeout(1.0)
+        self.url = f"udp://127.0.0.1:{self.socket.getsockname()[1]}"
+        self.host = None
+
+    def command(self) -> protocol.Command:
+        data, self.host = self.socket.recvfrom(256)
+        return protocol.unpack_command(data)
+
+    def state(self, sequence, sample, angles=(0.1, 0.2, 0.3), device_id=ID, corrupt=False):
+        packet = protocol.pack_state(protocol.State(device_id, sequence, 0, sample, 0, 0, angles))
+        self.socket.sendto(packet[:-1] + bytes([packet[-1] ^ 1]) if corrupt else packet, self.host)
+
+
+@pytest.fixture
+def device():
+    d = Device()
+    yield d
+    d.socket.close()
+
+
+def _connected(device):
+    driver = UdpDriver(device.url, device_id=ID, num_motors=3, connect_timeout_s=1.0)
+    driver._send([0.0, 0.0, 0.0], enable=False, stop=False)  # a probe, for the device to learn its address
+    probe = device.command()
+    assert not probe.enable and probe.currents == (0.0, 0.0, 0.0)
+    device.state(1, 100)
+    driver.connect()  # its probe finds the state there
+    assert not device.command().enable
+    return driver
+
+
+def test_reads_the_newest_state_and_counts_the_rest(device):
+    driver = _connected(device)
+    np.testing.assert_allclose(driver.read_encoders(), [0.1, 0.2, 0.3], atol=1e-6)
+    assert driver.sample_counter() == 100
+    device.state(3, 102, angles=(0.0, 0.0, 0.0))
+    device.state(2, 101)  # older than the newest: out of order, dropped
+    device.state(3, 102)  # the same again: a duplicate
+    device.state(4, 103, corrupt=True)
+    device.state(5, 104, device_id=ID + 1)  # another device's
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as stranger:
+        stranger.sendto(b"x" * protocol.STATE_SIZE, ("127.0.0.1", driver._socket.getsockname()[1]))
+    assert driver.wait_for_state(0.05) is None  # all of them arrived, nothing newer than sequence 3
+    np.testing.assert_allclose(driver.read_encoders(), [0.0, 0.0, 0.0], atol=1e-6)
+    assert driver.sample_counter() == 102
+    c = driver.counters
+    assert (c["out_of_order"], c["duplicate"], c["corrupt"], c["foreign"], c["sequence_gaps"]) == (1, 1, 2, 1, 1)
+    driver.write_currents(np.array([0.5, -0.5, 0.25]))
+    command = device.command()
+    assert command.enable and not command.stop and command.currents == (0.5, -0.5, 0.25)
+    driver.close()
+
+
+def test_lost_limit_periods_in_a_row_are_comm_loss_then_stop_with_zero_currents(device):
+    driver = _connected(device)
+    driver.read_encoders()
+    for k in range(LOST_LIMIT - 1):
+        assert driver.read_encoders() is None  # held by the station
+    assert not driver.comm_lost
+    device.state(2, 101)
+    assert driver.read_encoders() is not None  # the count restarts
+    for k in range(LOST_LIMIT):
+        driver.read_encoders()
+    assert driver.comm_lost and driver.counters["lost"] == 2 * LOST_LIMIT - 1
+    driver.write_currents(np.array([0.5, 0.5, 0.5]))
+    command = device.command()
+    assert command.stop and not command.enable and command.currents == (0.0, 0.0, 0.0)
+    driver.close()
+
+
+def test_no_answer_is_a_value_error(device):
+    with pytest.raises(ValueError, match="no answer from the device"):
+        UdpDriver(device.url, device_id=ID, num_motors=3, connect_timeout_s=0.05).connect()
+
+
+@pytest.mark.parametrize("url", ["udp://127.0.0.1", "tcp://127.0.0.1:5", "udp://127.0.0.1:0", "udp://:5",
+                                 "udp://127.0.0.1:5/x"])
+def test_bad_urls(url):
+    with pytest.raises(ValueError, match="udp://HOST:PORT"):
+        parse_device_url(url)
+
+
+def test_the_link_station_exports_the_contract(device):
+    five_link = get_device("five-link")
+    params = five_link.load_parameters()
+    q0 = five_link.home_configuration(params)
+    station = make_station(Driver(url=device.url), num_motors=3, control_period=1e-3,
+                           mechanism=five_link.mechanism(params), attachment=Free(), anchor_position=[0, 0, 0],
+                           initial_angles=five_link.motor_angles_at(params, q0), device_name="five-link")
+    assert isinstance(station.driver, UdpDriver) and station.mechanism is None
+    assert contract_ports(station.diagram) == {"motor_current": ("input", 3), "encoder_angle": ("output", 3),
+                                               "encoder_sample": ("output", 1)}
