@@ -1,9 +1,10 @@
 """A device over the link (docs/protocol.md): the `Driver` that speaks UDP to a board or to `hapticsim emulate`.
 
 Each control period `write_currents` sends one command and `read_encoders` takes the newest state that
-arrived since the last period, or None (the DriverStation holds the last reading). A period with no new
-state counts as lost; `lost_limit` lost in a row is the link's COMM_LOSS (`comm_lost`), after which every
-command carries STOP and zero currents. `sample_counter` is the device's own encoder sample counter, so
+arrived, or None (the DriverStation holds the last reading). A period for which no state arrived counts as
+lost (a host that stalled and catches up finds the states of the periods it missed waiting: those are not
+lost); `lost_limit` lost in a row is the link's COMM_LOSS (`comm_lost`), after which every command carries
+STOP and zero currents. `sample_counter` is the device's own encoder sample counter, so
 the controller's watchdog sees a device whose encoders froze.
 """
 
@@ -70,7 +71,9 @@ class UdpDriver(DriverInterface):
         self._sequence = 0
         self._first_enabling = 0  # the sequence of the first command with ENABLE
         self._newest: protocol.State | None = None
-        self._unread = False  # the newest state has not been returned by read_encoders yet
+        # States arrived and not yet matched to a period. A host that stalled and catches up finds several
+        # waiting: the newest is read, and the periods it catches up are not lost (the device's were not).
+        self._due = 0
         self._connected = False
         self.stopped = False  # the commands carry STOP (the host's fault or the link lost)
         self.comm_lost = False
@@ -84,8 +87,8 @@ class UdpDriver(DriverInterface):
         if not self._connected:
             self.connect()
         self._drain()
-        if self._unread:
-            self._unread, self._lost_in_a_row = False, 0
+        if self._due > 0:
+            self._due, self._lost_in_a_row = self._due - 1, 0
             return np.array(self._newest.angles)
         self.counters["lost"] += 1
         self._lost_in_a_row += 1
@@ -205,5 +208,5 @@ class UdpDriver(DriverInterface):
         self.counters["states_received"] += 1
         if newest is not None:
             self.counters["sequence_gaps"] += state.sequence - newest.sequence - 1
-        self._newest, self._unread = state, True
+        self._newest, self._due = state, min(self._due + 1, self._lost_limit)
         return True

@@ -21,7 +21,7 @@ from pydrake.systems.analysis import Simulator
 
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.realtime.faults import LinkFaults, OutgoingFaults
-from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY, DeadlineClock, realtime_priority, timing_summary
+from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY, DeadlineClock, RealtimePriority, timing_summary
 from hapticsim.diagrams.scenarios.scenario import Scenario
 from hapticsim.hardware import protocol
 from hapticsim.hardware.protocol import DeviceCause, DeviceStatus
@@ -130,7 +130,8 @@ class Emulator:
         ticks = math.inf if duration is None else round(duration / self.plant.period)
         interrupted, collecting = False, gc.isenabled()
         gc.disable()  # a cyclic collection in the loop is a late tick
-        with realtime_priority(self.settings.priority) as self.scheduling:
+        with RealtimePriority(self.settings.priority) as realtime:
+            self.scheduling = realtime.granted
             self._clock.set_origin(time.perf_counter())
             try:
                 while self._tick < ticks:

@@ -5,7 +5,6 @@ before the deadline and spins the rest. `timing_summary` gives the figures of a 
 between the ticks' starts and how late each started against its deadline.
 """
 
-import contextlib
 import os
 import time
 
@@ -48,7 +47,9 @@ class DeadlineClock:
 
 
 def timing_summary(starts, deadlines, period: float) -> dict:
-    """{period_ms: {p50, p99, max}, deadline_misses, late_fraction, ticks}.
+    """{period_ms: {p50, p99, max}, deadline_misses, late_fraction, lateness_ms, longest_period_at_tick, ticks}.
+
+    longest_period_at_tick: the tick that ended the longest period (the first recorded is tick 1).
 
     A tick is late when it starts more than a tenth of a period after its deadline, a deadline miss
     when half a period or more after it (it then takes the state of the next period).
@@ -64,30 +65,41 @@ def timing_summary(starts, deadlines, period: float) -> dict:
             "deadline_misses": int(np.count_nonzero(lateness >= 0.5 * period)),
             "late_fraction": float(np.mean(lateness > 0.1 * period)),
             "lateness_ms": {"p99": float(np.percentile(lateness, 99) * 1e3), "max": float(lateness.max() * 1e3)},
-            "longest_period_at_tick": int(np.argmax(periods)) + 1, "ticks": int(starts.size)}
+            "longest_period_at_tick": int(np.argmax(periods)) + 2, "ticks": int(starts.size)}
 
 
 REALTIME_PRIORITY = 10  # SCHED_FIFO priority of a paced loop: above every ordinary process, below the kernel's
 
 
-@contextlib.contextmanager
-def realtime_priority(priority: int | None = REALTIME_PRIORITY):
-    """Runs the block at SCHED_FIFO priority when the system allows it (root, CAP_SYS_NICE or an RTPRIO
-    limit), restoring the scheduling after; yields what the loop got ("SCHED_FIFO 10", or "normal: why").
+class RealtimePriority:
+    """`with RealtimePriority(10) as priority:` runs the block at SCHED_FIFO priority when the system
+    allows it (root, CAP_SYS_NICE or an RTPRIO limit), restoring the scheduling at its end or at
+    `leave()`; `granted` says what the loop got ("SCHED_FIFO 10", or "normal: why").
 
     On a loaded machine an ordinary process waits for the scheduler for milliseconds; a real-time one is
-    woken on time. The loops sleep most of each period, so they take little of the processor.
+    woken on time. The loops sleep most of each period, so they take little of the processor; what
+    follows a loop (collecting its log) should not run at that priority: leave() first.
     """
-    if priority is None or not hasattr(os, "sched_setscheduler"):
-        yield "normal"
-        return
-    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-    except OSError as error:
-        yield f"normal: SCHED_FIFO refused ({error.strerror})"
-        return
-    try:
-        yield f"SCHED_FIFO {priority}"
-    finally:
-        os.sched_setscheduler(0, policy, param)
+
+    def __init__(self, priority: int | None = REALTIME_PRIORITY):
+        self.priority, self.granted, self._saved = priority, "normal", None
+
+    def __enter__(self) -> "RealtimePriority":
+        if self.priority is None or not hasattr(os, "sched_setscheduler"):
+            return self
+        saved = (os.sched_getscheduler(0), os.sched_getparam(0))
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.priority))
+        except OSError as error:
+            self.granted = f"normal: SCHED_FIFO refused ({error.strerror})"
+            return self
+        self._saved, self.granted = saved, f"SCHED_FIFO {self.priority}"
+        return self
+
+    def leave(self) -> None:
+        if self._saved is not None:
+            os.sched_setscheduler(0, *self._saved)
+            self._saved = None
+
+    def __exit__(self, *exc) -> None:
+        self.leave()

@@ -21,7 +21,7 @@ from pydrake.systems.framework import LeafSystem
 
 from hapticsim.diagrams.control.force_controller import DESIRED_FORCE, SAFETY_ENABLE, SAFETY_STOP
 from hapticsim.diagrams.devices import get_device
-from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY, DeadlineClock, realtime_priority, timing_summary
+from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY, DeadlineClock, RealtimePriority, timing_summary
 from hapticsim.diagrams.scenarios.scenario import Scenario
 from hapticsim.diagrams.simulation.run import (
     SimulationInterrupted,
@@ -164,11 +164,14 @@ def run_realtime(name: str, scenario: Scenario, url: str | None = None, *, durat
     driver = guard.driver = built.station.driver
     pacer = _Pacer(built, driver, pacing, after_fault_s)
     ended = "duration"
-    with realtime_priority(priority) as scheduling:
+    with RealtimePriority(priority) as realtime:
+        def stepped():  # the device gets its last command (zero currents, disabled) before the log is collected
+            driver.close()
+            realtime.leave()
+
         try:
-            # The device gets its last command (zero currents, disabled) before the log is collected.
             log = advance(built, scenario.duration if duration is None else duration, monitor=pacer,
-                          realtime_rate=1.0 if pacing == "drake" else 0.0, stepped=driver.close)
+                          realtime_rate=1.0 if pacing == "drake" else 0.0, stepped=stepped)
         except SimulationInterrupted as stop:
             log, ended = stop.log, "fault" if pacer.ended_by_fault else "interrupted"
         finally:
@@ -179,5 +182,5 @@ def run_realtime(name: str, scenario: Scenario, url: str | None = None, *, durat
                                              or pacer.comm_loss_time <= safety["fault_time_s"]):
         safety["cause"] = FaultCause.COMM_LOSS.name
     return RealtimeRun(log, pacing, ended, timing_summary(pacer.clock.starts, pacer.clock.deadlines, pacer.period),
-                       driver.summary(), safety, scheduling, pacer.comm_loss_time)
+                       driver.summary(), safety, realtime.granted, pacer.comm_loss_time)
 
