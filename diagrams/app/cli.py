@@ -223,6 +223,8 @@ def _add_realtime_commands(commands) -> None:
     emulate.add_argument("--scenario", help="start from this scenario's configuration, test bed and simulated "
                          "back-end (friction) (default: the device at home, free)")
     emulate.add_argument("--seed", type=int, default=0, help="the faults' random seed")
+    emulate.add_argument("--watchdog-ms", type=float, default=30.0,
+                         help="no valid command for this long: currents zero, FAULT WATCHDOG (default 30)")
     emulate.add_argument("--json", help="also write the emulator's summary here")
     emulate.add_argument("--normal-priority", action="store_true", help="do not ask for SCHED_FIFO scheduling")
     emulate.set_defaults(run=cmd_emulate)

@@ -45,6 +45,7 @@ def cmd_emulate(args) -> int:
     if args.port_file:
         check_outputs(json_path=args.port_file)
     settings = EmulatorSettings(bind=args.bind, port=args.port, faults=parse_faults(args.faults), seed=args.seed,
+                                watchdog_s=args.watchdog_ms * 1e-3,
                                 priority=None if args.normal_priority else REALTIME_PRIORITY)
     if args.bind != LOOPBACK:
         warn(f"listening on {args.bind}, not only on this machine ({LOOPBACK}): anyone who reaches it can "

@@ -94,7 +94,7 @@ class Emulator:
         """notify(message), if given, hears of each peer that enables the device and of each fault."""
         self.settings = settings or EmulatorSettings()
         self._notify = notify or (lambda message: None)
-        if not self.settings.watchdog_s > 0:
+        if not (math.isfinite(self.settings.watchdog_s) and self.settings.watchdog_s > 0):
             raise ValueError(f"the watchdog time must be positive (got {self.settings.watchdog_s} s)")
         self.device = scenario.device
         self.plant = EmulatedPlant(scenario)
