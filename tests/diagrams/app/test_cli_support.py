@@ -4,13 +4,14 @@ checked before any work starts."""
 import pytest
 from cli import run_cli
 
-from hapticsim.diagrams.app import calibration_commands, device_commands, study_commands
+from hapticsim.diagrams.app import calibration_commands, device_commands, realtime_commands, study_commands
 from hapticsim.diagrams.devices.five_link.device import FiveLinkDevice
 from hapticsim.diagrams.studies.evaluation import gravity_compensation, passive_optimization
 
 # Every flag that is a duration, with the rest of a command that would otherwise run.
 TIME_FLAGS = [
     ("simulate", "five-link-hold", "--duration"),
+    ("run", "five-link-hold", "--device", "udp://127.0.0.1:9", "--duration"),
     ("view", "five-link", "--duration"),
     ("calibrate", "delta", "--method", "procedure", "--move-s"),
     ("calibrate", "delta", "--method", "procedure", "--hold-s"),
@@ -38,6 +39,7 @@ def no_work(monkeypatch):
     for module, name in ((device_commands, "simulate"), (study_commands, "evaluate_five_link"),
                          (study_commands, "run_parasitic_force"), (study_commands, "build_report"),
                          (study_commands, "run_bench"), (calibration_commands, "grid_study"),
+                         (realtime_commands, "run_realtime"), (realtime_commands, "Emulator"),
                          (calibration_commands, "calibrate_by_procedure"),
                          (gravity_compensation, "gravity_compensation_experiment"),
                          (gravity_compensation, "force_display_experiment"),
@@ -49,6 +51,8 @@ def no_work(monkeypatch):
 # Every subcommand that writes, with the flags that name what it writes: "dir" or "file" for --out.
 WRITERS = [
     (("simulate", "five-link-hold", "--duration", "0.2"), "dir", True),
+    (("run", "five-link-hold", "--device", "udp://127.0.0.1:9", "--duration", "0.2"), "dir", True),
+    (("emulate", "five-link", "--duration", "0.2"), None, True),
     (("evaluate", "five-link", "--quick"), "dir", True),
     (("experiment", "parasitic-force", "--quick"), "dir", True),
     (("experiment", "gravity-compensation", "--quick"), "dir", True),
