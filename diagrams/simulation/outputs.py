@@ -45,17 +45,23 @@ def plot_log(log: SimulationLog, path) -> Path:
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    fig.suptitle(f"{log.name}  ({'simulated device' if 'joint_angle' in s else 'driver stub'})")
+    backend = {"SimulatedDevice": "simulated device", "DriverStub": "driver stub"}.get(
+        type(log.scenario.backend).__name__, "device over the link")
+    fig.suptitle(f"{log.name}  ({backend})")
     fig.tight_layout()
 
     save_png(fig, path)
     return Path(path)
 
 
-def save_run(log: SimulationLog, out_dir, json_path=None) -> dict:
-    """Writes DIR/NAME.npz, DIR/NAME.png and the summary (json_path or DIR/NAME.json); returns the summary."""
+def save_run(log: SimulationLog, out_dir, json_path=None, extra: dict | None = None) -> dict:
+    """Writes DIR/NAME.npz, DIR/NAME.png and the summary (json_path or DIR/NAME.json); returns the summary.
+
+    extra: further entries of the summary, over summarize's (a real-time run's timing, link, safety).
+    """
     out_dir = Path(out_dir)
     summary = summarize(log)
+    summary.update(extra or {})
     summary["log"] = str(save_log(log, out_dir / f"{log.name}.npz"))
     summary["figure"] = str(plot_log(log, out_dir / f"{log.name}.png"))
     write_json(json_path or out_dir / f"{log.name}.json", summary)
