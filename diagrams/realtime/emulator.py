@@ -74,16 +74,24 @@ class EmulatedPlant:
         self._current.FixValue(self._context, np.zeros(self.num_motors))
         self._simulator = Simulator(diagram, self._context)
         self._simulator.Initialize()
-        self.steps = 0
+        self.steps, self._interrupted = 0, False
 
     def angles(self) -> list[float]:
         return self._encoders.Eval(self._context).tolist()
 
     def step(self, currents) -> list[float]:
         """One period with these motor currents (A); the encoder angles after it (rad)."""
+        if self._interrupted:
+            # A Ctrl-C inside AdvanceTo leaves the Simulator mid-step: take it up where its context stands.
+            self._simulator.Initialize()
+            self.steps, self._interrupted = math.ceil(self._context.get_time() / self.period - 1e-9), False
         self._current.FixValue(self._context, np.asarray(currents, dtype=float))
         self.steps += 1
-        self._simulator.AdvanceTo(self.steps * self.period)
+        try:
+            self._simulator.AdvanceTo(self.steps * self.period)
+        except KeyboardInterrupt:
+            self._interrupted = True
+            raise
         return self.angles()
 
 
