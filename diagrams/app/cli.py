@@ -14,6 +14,7 @@ import sys
 from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid, cmd_grid_study
 from hapticsim.diagrams.app.cli_support import seconds
 from hapticsim.diagrams.app.device_commands import cmd_inspect, cmd_params, cmd_simulate, cmd_view
+from hapticsim.diagrams.app.identification_commands import add_identify_parser
 from hapticsim.diagrams.app.safety_commands import cmd_safety_check
 from hapticsim.diagrams.app.study_commands import (
     cmd_bench,
@@ -191,6 +192,8 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--json", help="also write the results here")
     study.add_argument("--out", help="directory for the figure (default: out/grid-study)")
     study.set_defaults(run=cmd_grid_study)
+
+    add_identify_parser(commands, DEVICES)
 
     safety = commands.add_parser("safety-check", help="inject faults into the simulated device: each detected, "
                                  "with its cause and latency; then a fuzz (exit 1 if a case fails)")

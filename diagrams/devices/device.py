@@ -22,6 +22,7 @@ from pydrake.systems.framework import Diagram
 
 from hapticsim.diagrams.common.grid_file import CalibrationGrid, parameter_fingerprint
 from hapticsim.diagrams.control.config import ControllerConfig
+from hapticsim.diagrams.devices.gravity_parameters import GravityParameters
 from hapticsim.hardware.simulated_device import MountedMechanism
 
 
@@ -156,6 +157,30 @@ class Device(ABC):
 
         (forces (N, 3) N, ok (N,) bool); rows not ok (out of reach, singular) are NaN.
         """
+
+    # Gravity identification (`hapticsim identify`; diagrams/devices/gravity_parameters.py); optional
+
+    def gravity_parameters(self, params, *, passive: bool = False) -> GravityParameters:
+        """The standard gravity parameters (mass moments) of this parameter set, with the counterweight
+        mechanism's if passive."""
+        raise ValueError(f"the {self.name} device has no gravity identification")
+
+    def gravity_torques(self, params, values, handle_positions, *, passive: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The motor torques that hold the device still at many handle positions (N, 3) m, its gravity
+        parameters set to values (the kinematics from params); linear in values.
+
+        (torques (N, num_motors) N*m, ok (N,) bool); rows not ok (out of reach) are NaN. The torques are
+        those a calibration records (for a redundant device, the minimum-norm ones).
+        """
+        raise ValueError(f"the {self.name} device has no gravity identification")
+
+    def with_gravity_parameters(self, params, values, *, passive: bool = False):
+        """A parameter set like params whose gravity parameters are values (only free ones may differ).
+
+        Raises ValueError if values asks for what no physical parameter set has (a negative mass or
+        centre-of-mass distance where the device requires one that is not).
+        """
+        raise ValueError(f"the {self.name} device has no gravity identification")
 
     # Inspection and viewing (`hapticsim inspect`, `hapticsim view`); optional for a device
 

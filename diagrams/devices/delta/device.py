@@ -9,6 +9,11 @@ from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.diagrams.devices.delta import kinematics, parameters
 from hapticsim.diagrams.devices.delta.calibration import calibrate_delta_by_model, delta_true_force_batch
 from hapticsim.diagrams.devices.delta.controller import make_delta_controller
+from hapticsim.diagrams.devices.delta.gravity_parameters import (
+    delta_gravity_parameters,
+    delta_gravity_torques,
+    delta_with_gravity_parameters,
+)
 from hapticsim.diagrams.devices.delta.inspection import format_delta_inspection, home_position, inspect_delta
 from hapticsim.diagrams.devices.delta.model import DeltaModel
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
@@ -120,6 +125,15 @@ class DeltaDevice(Device):
 
     def holding_forces(self, params: DeltaParameters, points) -> tuple[np.ndarray, np.ndarray]:
         return delta_true_force_batch(params, points)
+
+    def gravity_parameters(self, params: DeltaParameters, *, passive: bool = False):
+        return delta_gravity_parameters(params, passive=passive)
+
+    def gravity_torques(self, params: DeltaParameters, values, handle_positions, *, passive: bool = False):
+        return delta_gravity_torques(params, values, handle_positions, passive=passive)
+
+    def with_gravity_parameters(self, params: DeltaParameters, values, *, passive: bool = False) -> DeltaParameters:
+        return delta_with_gravity_parameters(params, values, passive=passive)
 
     def inspect(self, params: DeltaParameters, configuration=None, *, passive: bool = False,
                 allow_unreachable: bool = False) -> dict:

@@ -10,6 +10,11 @@ from hapticsim.diagrams.devices.device import Device, DeviceMechanism
 from hapticsim.diagrams.devices.five_link import parameters
 from hapticsim.diagrams.devices.five_link.calibration import calibrate_five_link_by_model, five_link_true_force_batch
 from hapticsim.diagrams.devices.five_link.controller import make_five_link_controller
+from hapticsim.diagrams.devices.five_link.gravity_parameters import (
+    five_link_gravity_parameters,
+    five_link_gravity_torques,
+    five_link_with_gravity_parameters,
+)
 from hapticsim.diagrams.devices.five_link.inspection import format_inspection, inspect_five_link
 from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics_batch
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
@@ -125,6 +130,16 @@ class FiveLinkDevice(Device):
 
     def holding_forces(self, params: FiveLinkParameters, points) -> tuple[np.ndarray, np.ndarray]:
         return five_link_true_force_batch(params, points)
+
+    def gravity_parameters(self, params: FiveLinkParameters, *, passive: bool = False):
+        return five_link_gravity_parameters(params, passive=passive)
+
+    def gravity_torques(self, params: FiveLinkParameters, values, handle_positions, *, passive: bool = False):
+        return five_link_gravity_torques(params, values, handle_positions, passive=passive)
+
+    def with_gravity_parameters(self, params: FiveLinkParameters, values, *,
+                                passive: bool = False) -> FiveLinkParameters:
+        return five_link_with_gravity_parameters(params, values, passive=passive)
 
     def inspect(self, params: FiveLinkParameters, configuration=None, *, passive: bool = False,
                 allow_unreachable: bool = False) -> dict:

@@ -4,7 +4,7 @@ checked before any work starts."""
 import pytest
 from cli import run_cli
 
-from hapticsim.diagrams.app import calibration_commands, device_commands, study_commands
+from hapticsim.diagrams.app import calibration_commands, device_commands, identification_commands, study_commands
 from hapticsim.diagrams.devices.five_link.device import FiveLinkDevice
 from hapticsim.diagrams.studies.evaluation import gravity_compensation, passive_optimization
 
@@ -38,7 +38,7 @@ def no_work(monkeypatch):
     for module, name in ((device_commands, "simulate"), (study_commands, "evaluate_five_link"),
                          (study_commands, "run_parasitic_force"), (study_commands, "build_report"),
                          (study_commands, "run_bench"), (calibration_commands, "grid_study"),
-                         (calibration_commands, "calibrate_by_procedure"),
+                         (calibration_commands, "calibrate_by_procedure"), (identification_commands, "identify"),
                          (gravity_compensation, "gravity_compensation_experiment"),
                          (gravity_compensation, "force_display_experiment"),
                          (passive_optimization, "optimize_delta_with_figures"),
@@ -60,6 +60,7 @@ WRITERS = [
     (("calibrate", "delta", "--spacing", "0.04"), "file", False),
     (("calibrate", "delta", "--method", "procedure"), "file", False),
     (("bench",), None, True),
+    (("identify", "delta", "a-grid-that-is-not-read.npz"), "file", True),
 ]
 IDS = [" ".join(command) for command, _, _ in WRITERS]
 
@@ -92,6 +93,8 @@ def test_a_writable_output_goes_on_to_the_work(command, out_kind, has_json, tmp_
     flags += ["--json", str(tmp_path / "new" / "r.json")] if has_json else []
     if command[:2] == ("calibrate", "delta") and "--method" not in command:
         return  # the model calibration is the work itself and is cheap: covered by the grid tests
+    if command[0] == "identify":
+        return  # it reads its grid before the work: covered by tests/diagrams/app/test_identify_command.py
     with pytest.raises(AssertionError, match="the work started"):
         run_cli(*command, *flags)
     assert not (tmp_path / "new").exists()  # the check created nothing

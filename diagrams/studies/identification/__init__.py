@@ -1,0 +1,1 @@
+"""Identification of a device's gravity parameters from its calibration grid."""
