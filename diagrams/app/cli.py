@@ -119,10 +119,13 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.set_defaults(run=cmd_evaluate)
 
     experiment = commands.add_parser("experiment", help="run one of the papers' experiments")
-    experiment.add_argument("name", choices=("parasitic-force", "gravity-compensation", "force-display"),
+    experiment.add_argument("name", choices=("parasitic-force", "gravity-compensation", "force-display",
+                                             "identified-compensation"),
                             help="parasitic-force: five-link, Fig. 10 of its paper; gravity-compensation: delta, "
                             "calibrated torques and an operator's manipulation (Figs. 10, 11); force-display: "
-                            "delta, 6 N with combined compensation (Fig. 12)")
+                            "delta, 6 N with combined compensation (Fig. 12); identified-compensation: delta, the "
+                            "drawing's model, the identified model and the grid under the operator's hand, "
+                            "inside and outside the grid, and the vertex-count curve")
     experiment.add_argument("--json", help="also write the results here")
     experiment.add_argument("--out", help="directory for the figures (default: out/NAME)")
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")

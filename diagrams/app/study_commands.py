@@ -10,6 +10,7 @@ from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.evaluation import gravity_compensation as experiments
+from hapticsim.diagrams.studies.evaluation import identified_compensation as comparison
 from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
 from hapticsim.diagrams.studies.evaluation.five_link import EvaluationSettings, evaluate_five_link
 from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
@@ -61,6 +62,8 @@ def cmd_evaluate(args) -> int:
 def cmd_experiment(args) -> int:
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
+    if args.name == "identified-compensation":
+        return _identified_compensation(args)
     refuse_given(args, ["grid", "workers", "dask"], "the delta experiments")
     out = args.out or "out/parasitic-force"
     check_outputs(out_dir=out, json_path=args.json)
@@ -83,6 +86,19 @@ def _delta_experiment(args) -> int:
            else experiments.force_display_experiment)
     with executor_for(args) as executor:
         result = run(out, settings, grid=args.grid, progress=Progress(), executor=executor)
+    return emit(result, args.json)
+
+
+def _identified_compensation(args) -> int:
+    refuse_given(args, ["grid"], "the gravity-compensation and force-display experiments (this one calibrates its own)")
+    settings = comparison.ComparisonSettings.quick() if args.quick else comparison.ComparisonSettings()
+    check_workers(args)
+    if args.workers is not None:
+        settings.workers = args.workers
+    out = args.out or f"out/{args.name}"
+    check_outputs(out_dir=out, json_path=args.json)
+    with executor_for(args) as executor:
+        result = comparison.compensation_comparison(out, settings, progress=Progress(), executor=executor)
     return emit(result, args.json)
 
 

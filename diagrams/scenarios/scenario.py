@@ -29,6 +29,9 @@ class Scenario:
 
     device: str = "five-link"  # which device: a name in the device registry (diagrams/devices)
     parameters: str = ""  # device parameter file (YAML), "" for the built-in defaults
+    # The controller's parameter file (YAML): the device as its controller's model knows it (the drawing's
+    # masses, or an identified set; the same kinematics), when that is not the device itself; "" for parameters
+    controller_parameters: str = ""
     initial_q: list[float] = field(default_factory=list)  # rad, five-link joint angles at t = 0; [] for home
     initial_position: list[float] = field(default_factory=list)  # m, delta platform position at t = 0; [] for home
     duration: float = 5.0  # s, simulated time

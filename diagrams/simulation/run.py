@@ -151,7 +151,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     period = scenario.controller.period
     builder = DiagramBuilder()
     try:
-        controller = device.make_controller(params, scenario.controller, model)
+        controller_params = _controller_parameters(device, scenario, params)
+        controller = device.make_controller(controller_params, scenario.controller, model)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
     station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
@@ -187,12 +188,20 @@ def _device_at_start(name: str, scenario: Scenario):
     device = get_device(scenario.device)
     try:
         params = device.load_parameters(scenario.parameters or None)
-        model = device.make_model(params, passive=scenario.passive_compensation)
+        model = device.make_model(_controller_parameters(device, scenario, params),
+                                  passive=scenario.passive_compensation)
         initial = device.initial_configuration(params, initial_q=scenario.initial_q,
                                                initial_position=scenario.initial_position)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
     return device, params, model, initial
+
+
+def _controller_parameters(device: Device, scenario: Scenario, params):
+    """The parameter set of the controller's model: scenario.controller_parameters, or the device's own."""
+    if not scenario.controller_parameters:
+        return params
+    return device.load_parameters(scenario.controller_parameters)
 
 
 def _scenario_station(name: str, scenario: Scenario, device: Device, params, model, initial):

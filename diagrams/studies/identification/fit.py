@@ -106,6 +106,12 @@ def identify(device: Device, params, grid: CalibrationGrid, *, passive: bool, fo
                           float(np.sqrt(np.mean(residual**2))))
 
 
+def predict(device: Device, params, result: Identification, positions) -> np.ndarray:
+    """The identified model's holding torques (N, motors) N*m at handle positions (N, 3) m (NaN out of reach)."""
+    Y, _ = regressor(device, params, np.asarray(positions, float).reshape(-1, 3), passive=result.passive)
+    return np.einsum("nmk,k->nm", Y[..., result.base.independent], result.values)
+
+
 def _least_squares(Y_B: np.ndarray, torques: np.ndarray) -> np.ndarray:
     """argmin_b |Y_B b - tau| over every vertex and motor, on column-scaled columns."""
     A = Y_B.reshape(-1, Y_B.shape[-1])

@@ -6,7 +6,7 @@ from cli import run_cli
 
 from hapticsim.diagrams.app import calibration_commands, device_commands, identification_commands, study_commands
 from hapticsim.diagrams.devices.five_link.device import FiveLinkDevice
-from hapticsim.diagrams.studies.evaluation import gravity_compensation, passive_optimization
+from hapticsim.diagrams.studies.evaluation import gravity_compensation, identified_compensation, passive_optimization
 
 # Every flag that is a duration, with the rest of a command that would otherwise run.
 TIME_FLAGS = [
@@ -41,6 +41,7 @@ def no_work(monkeypatch):
                          (calibration_commands, "calibrate_by_procedure"), (identification_commands, "identify"),
                          (gravity_compensation, "gravity_compensation_experiment"),
                          (gravity_compensation, "force_display_experiment"),
+                         (identified_compensation, "compensation_comparison"),
                          (passive_optimization, "optimize_delta_with_figures"),
                          (passive_optimization, "optimize_five_link_counterbalances")):
         monkeypatch.setattr(module, name, _work_must_not_start)
@@ -53,6 +54,7 @@ WRITERS = [
     (("experiment", "parasitic-force", "--quick"), "dir", True),
     (("experiment", "gravity-compensation", "--quick"), "dir", True),
     (("experiment", "force-display", "--quick"), "dir", True),
+    (("experiment", "identified-compensation", "--quick"), "dir", True),
     (("report", "--quick"), "dir", False),
     (("optimize-passive", "delta"), "dir", True),
     (("optimize-passive", "five-link"), "dir", True),

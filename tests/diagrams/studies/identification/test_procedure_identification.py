@@ -16,6 +16,7 @@ import pytest
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.devices.delta.statics import gravity_balance_batch
 from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings, calibrate_by_procedure
+from hapticsim.diagrams.studies.evaluation.identified_compensation import vertex_count_curve
 from hapticsim.diagrams.studies.identification.fit import grid_passive, identify
 from hapticsim.diagrams.studies.identification.parameter_file import identified_parameters
 
@@ -46,3 +47,16 @@ def test_a_procedure_grid_is_identified_within_its_friction(procedure_grid):
     _, model_torques, ok_identified = gravity_balance_batch(identified, points)
     assert ok.all() and ok_identified.all()
     assert np.abs(model_torques - true_torques).max() < FRICTION_BAND_NM
+
+
+def test_no_subset_of_the_vertices_predicts_the_grid_better_than_all_of_them(procedure_grid):
+    """Least squares over every vertex minimizes the RMS error over every vertex: a model identified from
+    n of them can only do as well (n = all) or worse."""
+    params, grid = procedure_grid
+    curve = vertex_count_curve(get_device("delta"), params, grid, counts=(2, 4, 8, grid.valid_count), draws=3)
+    assert curve["full_vertices"] == grid.valid_count
+    rows = {row["vertices"]: row for row in curve["curve"]}
+    for row in rows.values():
+        assert row["median_rms_torque_Nm"] >= curve["full_rms_torque_Nm"] * (1 - 1e-9)
+    assert rows[grid.valid_count]["worst_rms_torque_Nm"] == pytest.approx(curve["full_rms_torque_Nm"], rel=1e-9)
+    assert curve["vertices_needed"] is not None and curve["vertices_needed"] <= grid.valid_count
