@@ -12,8 +12,9 @@ its nearest cell there), each with no compensation, the drawing's model, the ide
 grid. Measured: the largest z force the hand applies while it moves (Fig. 11's measure).
 
 The vertex-count curve identifies from n of the grid's valid vertices drawn at random (several draws)
-and measures the RMS torque error of each identified model against the whole grid: the vertex count
-at which it is within 10 % of the full identification's.
+and measures the RMS torque error of each identified model against the whole grid: vertices_needed is
+the smallest n whose worst draw is within 10 % of the full identification's (a draw of too few vertices
+for the rank and its cross-validation identifies nothing, and its n has no error).
 """
 
 import copy
@@ -118,12 +119,15 @@ def vertex_count_curve(device, params, grid, counts, draws: int, seed: int = 0) 
                 fit = identify(device, params, grid, passive=False, folds=min(5, n), positions=positions[pick],
                                torques=torques[pick])
             except ValueError:  # too few for the rank (or its folds): no model
-                errors.append(float("inf"))
                 continue
             errors.append(float(np.sqrt(np.mean((predict(device, params, fit, positions) - torques) ** 2))))
-        rows.append({"vertices": n, "median_rms_torque_Nm": float(np.median(errors)),
-                     "worst_rms_torque_Nm": float(np.max(errors))})
-    needed = next((r["vertices"] for r in rows if r["worst_rms_torque_Nm"] <= (1 + MATCH_FRACTION) * full_rms), None)
+        # A draw that identifies nothing (too few vertices for the rank and its folds) has no error: null.
+        whole = len(errors) == draws
+        rows.append({"vertices": n, "identified_draws": len(errors),
+                     "median_rms_torque_Nm": float(np.median(errors)) if whole else None,
+                     "worst_rms_torque_Nm": float(np.max(errors)) if whole else None})
+    needed = next((r["vertices"] for r in rows if r["worst_rms_torque_Nm"] is not None
+                   and r["worst_rms_torque_Nm"] <= (1 + MATCH_FRACTION) * full_rms), None)
     return {"full_vertices": len(positions), "full_rms_torque_Nm": full_rms, "curve": rows,
             "vertices_needed": needed}
 
@@ -191,7 +195,7 @@ def plot_comparison(result: dict, traces: dict, path) -> Path:
 def plot_vertex_count(curve: dict, path) -> Path:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    rows = [r for r in curve["curve"] if np.isfinite(r["worst_rms_torque_Nm"])]
+    rows = [r for r in curve["curve"] if r["worst_rms_torque_Nm"] is not None]
     n = [r["vertices"] for r in rows]
     ax.loglog(n, [r["median_rms_torque_Nm"] for r in rows], "o-", label="median of the draws")
     ax.loglog(n, [r["worst_rms_torque_Nm"] for r in rows], "s--", label="worst draw")

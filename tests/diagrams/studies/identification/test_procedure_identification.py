@@ -57,6 +57,7 @@ def test_no_subset_of_the_vertices_predicts_the_grid_better_than_all_of_them(pro
     assert curve["full_vertices"] == grid.valid_count
     rows = {row["vertices"]: row for row in curve["curve"]}
     for row in rows.values():
-        assert row["median_rms_torque_Nm"] >= curve["full_rms_torque_Nm"] * (1 - 1e-9)
+        if row["median_rms_torque_Nm"] is not None:
+            assert row["median_rms_torque_Nm"] >= curve["full_rms_torque_Nm"] * (1 - 1e-9)
     assert rows[grid.valid_count]["worst_rms_torque_Nm"] == pytest.approx(curve["full_rms_torque_Nm"], rel=1e-9)
     assert curve["vertices_needed"] is not None and curve["vertices_needed"] <= grid.valid_count
