@@ -32,7 +32,7 @@ from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings
 from hapticsim.diagrams.studies.evaluation.gravity_compensation import _calibrated, _default_hand, _hand_region
-from hapticsim.diagrams.studies.identification.fit import grid_measurements, identify, predict
+from hapticsim.diagrams.studies.identification.fit import grid_base_parameters, grid_measurements, identify, predict
 from hapticsim.diagrams.studies.identification.parameter_file import write_parameter_file
 
 # The drawing against the device [chosen]: the platform's force sensor cable and connector not weighed
@@ -107,7 +107,8 @@ def _manipulate(settings, starts, files, progress) -> tuple[dict, dict]:
 def vertex_count_curve(device, params, grid, counts, draws: int, seed: int = 0) -> dict:
     """RMS torque error against the whole grid of identifications from n random valid vertices."""
     positions, torques = grid_measurements(grid)
-    full = identify(device, params, grid, passive=False)
+    base = grid_base_parameters(device, params, grid, passive=False)
+    full = identify(device, params, grid, passive=False, base=base)
     full_rms = float(np.sqrt(np.mean((predict(device, params, full, positions) - torques) ** 2)))
     rng = np.random.default_rng(seed)
     rows = []
@@ -117,7 +118,7 @@ def vertex_count_curve(device, params, grid, counts, draws: int, seed: int = 0) 
             pick = rng.choice(len(positions), n, replace=False)
             try:
                 fit = identify(device, params, grid, passive=False, folds=min(5, n), positions=positions[pick],
-                               torques=torques[pick])
+                               torques=torques[pick], base=base)
             except ValueError:  # too few for the rank (or its folds): no model
                 continue
             errors.append(float(np.sqrt(np.mean((predict(device, params, fit, positions) - torques) ** 2))))

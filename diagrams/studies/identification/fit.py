@@ -73,17 +73,22 @@ def grid_measurements(grid: CalibrationGrid, mask=None) -> tuple[np.ndarray, np.
     return grid.vertex_positions()[use], grid.torques_Nm[use]
 
 
+def grid_base_parameters(device: Device, params, grid: CalibrationGrid, *, passive: bool) -> BaseParameters:
+    """The base parameters over the grid's box: a property of the mechanism, found on every vertex its
+    kinematics reaches (up to STRUCTURE_SAMPLES of them), not only those that happen to be valid."""
+    standard = device.gravity_parameters(params, passive=passive)
+    Y_all, ok = regressor(device, params, structural_positions(grid.vertex_positions()), passive=passive)
+    return find_base_parameters(standard, Y_all[ok & np.isfinite(Y_all).all(axis=(1, 2))])
+
+
 def identify(device: Device, params, grid: CalibrationGrid, *, passive: bool, folds: int = DEFAULT_FOLDS,
-             seed: int = 0, positions=None, torques=None) -> Identification:
-    """The base gravity parameters that best explain the grid's torques (positions/torques: a subset)."""
+             seed: int = 0, positions=None, torques=None, base: BaseParameters | None = None) -> Identification:
+    """The base gravity parameters that best explain the grid's torques (positions/torques: a subset;
+    base: the grid's base parameters, if already found by grid_base_parameters)."""
     if folds < 2:
         raise ValueError(f"cross-validation needs at least 2 folds (got {folds})")
     standard = device.gravity_parameters(params, passive=passive)
-    # The base parameters are a property of the mechanism: found on the grid's whole box, not on the
-    # vertices that happen to be valid.
-    sample = structural_positions(grid.vertex_positions())
-    Y_all, ok = regressor(device, params, sample, passive=passive)
-    base = find_base_parameters(standard, Y_all[ok & np.isfinite(Y_all).all(axis=(1, 2))])
+    base = base or grid_base_parameters(device, params, grid, passive=passive)
     if positions is None:
         positions, torques = grid_measurements(grid)
     positions, torques = np.asarray(positions, float).reshape(-1, 3), np.asarray(torques, float)
