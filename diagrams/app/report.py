@@ -12,7 +12,9 @@ from pathlib import Path
 
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.common.files import write_atomically, write_json
+from hapticsim.diagrams.common.grid_file import load_grid
 from hapticsim.diagrams.common.reference import DELTA, DELTA_TITLE, FIVE_LINK, FIVE_LINK_TITLE
+from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.studies.evaluation import gravity_compensation
@@ -20,6 +22,7 @@ from hapticsim.diagrams.studies.evaluation import passive_optimization as passiv
 from hapticsim.diagrams.studies.evaluation.five_link import REPORT_NOTES, EvaluationSettings, evaluate_five_link
 from hapticsim.diagrams.studies.evaluation.grid_study import grid_study, plot_grid_study
 from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
+from hapticsim.diagrams.studies.identification.fit import grid_passive, identify
 
 
 def _fmt(value, digits=3):
@@ -201,6 +204,30 @@ five-link</code>, <code>hapticsim params delta</code>); all of them are in <code
 """
 
 
+def identification_section(out: Path, gravity: dict) -> str:
+    """The delta device's gravity identified from the report's own procedure grids (a fraction of a second
+    each); the numbers also in out/identification.json."""
+    device, params = get_device("delta"), load_delta_parameters()
+    mm = round(1000 * gravity["max_torques"]["spacing_m"])
+    grids = {f"whole workspace, {mm} mm, no counterweights": out / "calibration" / f"torques-none-{mm}mm.npz",
+             f"whole workspace, {mm} mm, counterweights": out / "calibration" / f"torques-passive-{mm}mm.npz",
+             "the experiments' region, counterweights": Path(gravity["grid"])}
+    rows, results = [], {}
+    for label, path in grids.items():
+        grid = load_grid(path, device="delta")
+        result = identify(device, params, grid, passive=grid_passive(device, params, grid, path))
+        results[label] = result.to_json() | {"grid": str(path)}
+        rows.append((f"{label}: held-out RMS torque", "-", f"{result.cv_rms_torque_Nm:.4f} N*m",
+                     f"{result.folds}-fold cross-validation over {result.vertices_used} procedure vertices"))
+        rows += [(f"  {name}", "-", f"{value:.5f} {unit}", f"built-in parameters: {nominal:.5f}")
+                 for name, value, nominal, unit in zip(result.base.names(), result.values, result.nominal,
+                                                       result.base.units())]
+    write_json(out / "identification.json", results)
+    notes = ["The papers identify nothing; the built-in parameters are the truth the identification should find "
+             "(docs/identification.md). `hapticsim identify delta GRID` does the same for any grid."]
+    return _section("Delta-like device: gravity identified from the calibrations", DELTA_TITLE, rows, notes, {})
+
+
 def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None,
                  quick: bool = False) -> Path:
     """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html.
@@ -267,6 +294,7 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
                                      "gravity_compensation": gravity, "force_display": display,
                                      "settings": {"quick": quick, "evaluation": dataclasses.asdict(settings),
                                                   "experiments": dataclasses.asdict(experiments)}})
+    sections.append(identification_section(out, gravity))
     page = render_html(sections, quick=quick)
     path = write_atomically(out / "index.html", lambda tmp: tmp.write_text(page))
     progress(f"wrote {path}")

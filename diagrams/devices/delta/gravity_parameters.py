@@ -23,7 +23,7 @@ from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
 from hapticsim.diagrams.devices.delta.statics import minimum_norm_motor_torques
 from hapticsim.diagrams.devices.gravity_parameters import GravityParameters
 
-# (name, unit, free, field it realizes, the mass that divides it)
+# (name, the centre-of-mass field it realizes, the mass that divides it)
 _MOMENTS = (("m_1*l_C3P1", "l_C3P1", "m_1"), ("m_2*l_C3P2", "l_C3P2", "m_2"), ("m_3*l_C2P3", "l_C2P3", "m_3"),
             ("m_4*l_C2P4", "l_C2P4", "m_4"), ("m_5*l_C4P5", "l_C4P5", "m_5"))
 _MASSES = ("m_3", "m_4", "m_5")  # they also set the links' inertia: kept

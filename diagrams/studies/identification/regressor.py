@@ -6,10 +6,11 @@ e_j (Device.gravity_torques), with no model of its own here.
 
 Not every standard parameter shows in the torques: some give none (a mass that only turns about its
 own joint), some only in a fixed combination with others (masses carried at the same lever). A
-rank-revealing QR with column pivoting of Y, stacked over many configurations, splits the columns into
-r independent ones (B) and the rest (D), with Y_D = Y_B K; then Y pi = Y_B (pi_B + K pi_D), and the r
-base parameters b = pi_B + K pi_D = P pi are what torques can identify. Each is named by its
-combination ("m_1*l_C3P1 + 0.22*m_3 + ...").
+rank-revealing QR with column pivoting (scipy.linalg.qr) of Y, stacked over many configurations, gives
+its rank r; r independent columns (B, the first in the standard parameters' order that each add to the
+rank) and the rest (D) satisfy Y_D = Y_B K; then Y pi = Y_B (pi_B + K pi_D), and the r base parameters
+b = pi_B + K pi_D = P pi are what torques can identify. Each is named by its combination
+("m_1*l_C3P1 + 0.22*m_3 + ...").
 """
 
 from dataclasses import dataclass

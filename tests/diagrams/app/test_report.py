@@ -136,3 +136,16 @@ def test_bad_parameter_file_stops_evaluate_with_one_line(tmp_path):
     bad.write_text("M_A: 1.0\n")
     result = run_cli("evaluate", "five-link", "--params", str(bad))
     assert result.returncode == 2 and "M_A" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_report_identifies_the_delta_gravity_from_its_own_calibrations(report_dir):
+    """From the report's procedure grids, within the joint friction's band (0.01 N*m Coulomb per joint plus
+    half a DAC step: tests/diagrams/studies/identification/test_procedure_identification.py)."""
+    page = (report_dir / "index.html").read_text()
+    assert "gravity identified from the calibrations" in page
+    results = json.loads((report_dir / "identification.json").read_text())
+    assert len(results) == 3
+    for result in results.values():
+        assert result["rank"] == len(result["base_parameters"]) == 3
+        assert 0 < result["cv_rms_torque_Nm"] < 0.012
+    assert [r["passive_compensation"] for r in results.values()] == [False, True, True]
