@@ -20,7 +20,10 @@ from hapticsim.diagrams.common.grid_file import parameter_fingerprint
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.devices.delta import kinematics
 from hapticsim.diagrams.devices.delta.statics import minimum_norm_motor_torques
+from hapticsim.diagrams.devices.five_link import analytic
+from hapticsim.diagrams.devices.five_link.kinematics import five_link_inverse_kinematics_batch
 from hapticsim.diagrams.studies.identification.fit import grid_passive, identify
+from hapticsim.diagrams.studies.identification.parameter_file import identified_parameters
 
 COARSE_M = {"delta": 0.04, "five-link": 0.06}  # 385 and 246 valid vertices: a fraction of a second each
 
@@ -108,3 +111,37 @@ def test_too_few_vertices_for_the_rank_are_refused():
     grid.valid &= keep
     with pytest.raises(ValueError, match="too few vertices"):
         identify(device, params, grid, passive=False)
+
+
+def test_the_identified_five_link_parameters_give_the_measured_gravity_torque():
+    """N(theta) of analytic.py (the hand-derived model) with the identified parameter set is the grid's."""
+    device = get_device("five-link")
+    drawing = device.load_parameters()
+    truth = _changed("five-link", drawing)
+    grid = device.model_calibration(truth, COARSE_M["five-link"])
+    grid.fingerprint = parameter_fingerprint(drawing)
+    identified = identified_parameters(device, drawing, identify(device, drawing, grid, passive=False))
+    points = grid.vertex_positions()[grid.valid]
+    theta, ok = five_link_inverse_kinematics_batch(identified, points)
+    assert ok.all()
+    N = analytic.gravity_torque(identified, theta.T).T
+    np.testing.assert_allclose(N, grid.torques_Nm[grid.valid], rtol=0, atol=1e-9 * np.abs(N).max())
+
+
+def test_the_parameters_identified_with_the_counterweights_hold_the_device_with_them():
+    """The controller's model with the counterweights (DeltaModel, passive) and the identified parameters
+    asks the motors for the torques the passive grid holds."""
+    device = get_device("delta")
+    params = device.load_parameters()
+    truth = dataclasses.replace(params, m_e=0.36, l_C3P1=0.11).validate()
+    grid = device.model_calibration(truth, COARSE_M["delta"])
+    points = grid.vertex_positions()[grid.valid]
+    q, _ = kinematics.inverse_kinematics_batch(truth, points)
+    lift = np.array([0.0, 0.0, truth.counterweight_mass * truth.g / truth.leverage])
+    grid.torques_Nm[grid.valid] -= minimum_norm_motor_torques(kinematics.active_jacobian(truth, q), lift)
+    grid.fingerprint = parameter_fingerprint(params, passive=True)
+    identified = identified_parameters(device, params, identify(device, params, grid, passive=True))
+    model = device.make_model(identified, passive=True)
+    for point, expected in zip(points[::7], grid.torques_Nm[grid.valid][::7]):
+        motors = device.motor_angles_at(identified, point)
+        np.testing.assert_allclose(model.gravity_torque(motors), expected, rtol=0, atol=1e-9)
