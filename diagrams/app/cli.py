@@ -14,6 +14,7 @@ import sys
 from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid, cmd_grid_study
 from hapticsim.diagrams.app.cli_support import seconds
 from hapticsim.diagrams.app.device_commands import cmd_inspect, cmd_params, cmd_simulate, cmd_view
+from hapticsim.diagrams.app.identification_commands import add_identify_parser
 from hapticsim.diagrams.app.realtime_commands import cmd_emulate, cmd_run
 from hapticsim.diagrams.app.safety_commands import cmd_safety_check
 from hapticsim.diagrams.app.study_commands import (
@@ -119,10 +120,13 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.set_defaults(run=cmd_evaluate)
 
     experiment = commands.add_parser("experiment", help="run one of the papers' experiments")
-    experiment.add_argument("name", choices=("parasitic-force", "gravity-compensation", "force-display"),
+    experiment.add_argument("name", choices=("parasitic-force", "gravity-compensation", "force-display",
+                                             "identified-compensation"),
                             help="parasitic-force: five-link, Fig. 10 of its paper; gravity-compensation: delta, "
                             "calibrated torques and an operator's manipulation (Figs. 10, 11); force-display: "
-                            "delta, 6 N with combined compensation (Fig. 12)")
+                            "delta, 6 N with combined compensation (Fig. 12); identified-compensation: delta, the "
+                            "drawing's model, the identified model and the grid under the operator's hand, "
+                            "inside and outside the grid, and the vertex-count curve")
     experiment.add_argument("--json", help="also write the results here")
     experiment.add_argument("--out", help="directory for the figures (default: out/NAME)")
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
@@ -192,6 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--json", help="also write the results here")
     study.add_argument("--out", help="directory for the figure (default: out/grid-study)")
     study.set_defaults(run=cmd_grid_study)
+
+    add_identify_parser(commands, DEVICES)
 
     safety = commands.add_parser("safety-check", help="inject faults into the simulated device: each detected, "
                                  "with its cause and latency; then a fuzz (exit 1 if a case fails)")

@@ -4,9 +4,15 @@ checked before any work starts."""
 import pytest
 from cli import run_cli
 
-from hapticsim.diagrams.app import calibration_commands, device_commands, realtime_commands, study_commands
+from hapticsim.diagrams.app import (
+    calibration_commands,
+    device_commands,
+    identification_commands,
+    realtime_commands,
+    study_commands,
+)
 from hapticsim.diagrams.devices.five_link.device import FiveLinkDevice
-from hapticsim.diagrams.studies.evaluation import gravity_compensation, passive_optimization
+from hapticsim.diagrams.studies.evaluation import gravity_compensation, identified_compensation, passive_optimization
 
 # Every flag that is a duration, with the rest of a command that would otherwise run.
 TIME_FLAGS = [
@@ -40,9 +46,10 @@ def no_work(monkeypatch):
                          (study_commands, "run_parasitic_force"), (study_commands, "build_report"),
                          (study_commands, "run_bench"), (calibration_commands, "grid_study"),
                          (realtime_commands, "run_realtime"), (realtime_commands, "Emulator"),
-                         (calibration_commands, "calibrate_by_procedure"),
+                         (calibration_commands, "calibrate_by_procedure"), (identification_commands, "identify"),
                          (gravity_compensation, "gravity_compensation_experiment"),
                          (gravity_compensation, "force_display_experiment"),
+                         (identified_compensation, "compensation_comparison"),
                          (passive_optimization, "optimize_delta_with_figures"),
                          (passive_optimization, "optimize_five_link_counterbalances")):
         monkeypatch.setattr(module, name, _work_must_not_start)
@@ -57,6 +64,7 @@ WRITERS = [
     (("experiment", "parasitic-force", "--quick"), "dir", True),
     (("experiment", "gravity-compensation", "--quick"), "dir", True),
     (("experiment", "force-display", "--quick"), "dir", True),
+    (("experiment", "identified-compensation", "--quick"), "dir", True),
     (("report", "--quick"), "dir", False),
     (("optimize-passive", "delta"), "dir", True),
     (("optimize-passive", "five-link"), "dir", True),
@@ -64,6 +72,7 @@ WRITERS = [
     (("calibrate", "delta", "--spacing", "0.04"), "file", False),
     (("calibrate", "delta", "--method", "procedure"), "file", False),
     (("bench",), None, True),
+    (("identify", "delta", "a-grid-that-is-not-read.npz"), "file", True),
 ]
 IDS = [" ".join(command) for command, _, _ in WRITERS]
 
@@ -96,6 +105,8 @@ def test_a_writable_output_goes_on_to_the_work(command, out_kind, has_json, tmp_
     flags += ["--json", str(tmp_path / "new" / "r.json")] if has_json else []
     if command[:2] == ("calibrate", "delta") and "--method" not in command:
         return  # the model calibration is the work itself and is cheap: covered by the grid tests
+    if command[0] == "identify":
+        return  # it reads its grid before the work: covered by tests/diagrams/app/test_identify_command.py
     with pytest.raises(AssertionError, match="the work started"):
         run_cli(*command, *flags)
     assert not (tmp_path / "new").exists()  # the check created nothing
