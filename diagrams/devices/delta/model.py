@@ -6,14 +6,25 @@ chain's end lies on a circle (gamma_i free), and the two circles, shifted by the
 meet at the platform: three equations in (gamma_1, gamma_2), solved by Gauss-Newton from the last
 solution (two or three iterations at 1 kHz); with quantized, slightly inconsistent angles it returns
 the least-squares estimate. Built from the parameters alone, like the five-link model.
+
+It runs once per new encoder reading, so it works in scalar math (scalar_kinematics, and
+statics.chain_gravity_torques): the same formulas as kinematics.py and statics.py, without numpy's
+microseconds per 3-vector; the public methods still return numpy arrays, built once per reading.
 """
 
 import math
 
 import numpy as np
 
-from hapticsim.diagrams.devices.delta import kinematics, statics
+from hapticsim.diagrams.devices.delta import scalar_kinematics as sk
+from hapticsim.diagrams.devices.delta import statics
 from hapticsim.diagrams.devices.delta.parameters import DeltaParameters
+
+_STEP_TOLERANCE = 1e-10  # rad: the Gauss-Newton step that ends the solve, well below an encoder count
+
+
+def _no_closure(motors) -> ValueError:
+    return ValueError(f"no platform position closes both chains at motor angles {motors.tolist()}")
 
 
 class DeltaModel:
@@ -25,35 +36,66 @@ class DeltaModel:
         motors then need not supply (0: no mechanism)."""
         self.params = params
         self.passive_force_N = float(passive_force_N)
-        self._R = [kinematics.chain_rotation(params, c) for c in (1, 2)]
-        self._base = [kinematics.chain_mount(params, c) - kinematics.chain_offset(params, c) for c in (1, 2)]
+        self._frames = (sk.chain_frame(params, 1), sk.chain_frame(params, 2))
+        self._l1, self._l2 = float(params.l_C2C3), float(params.l_C1C2)
+        self._gravity = statics.chain_gravity_coefficients(params)
         self.reset()  # the warm start
         self._max_gap, self._max_iterations = max_gap_m, max_iterations
-        self._platform_weight = statics.platform_weight(params) - np.array([0.0, 0.0, passive_force_N])
+        self._platform_weight = tuple(float(f) for f in statics.platform_weight(params)
+                                      - np.array([0.0, 0.0, passive_force_N]))
         K, G = params.motor_constants()
         self.torque_constant, self.gear_ratio = K, G
 
     def reset(self) -> None:
         """Forgets the warm start, so that what follows does not depend on what came before."""
-        self._gamma, self._key = np.zeros(2), None
+        self._gamma, self._key = (0.0, 0.0), None
 
-    def _platform_from_chain(self, i, a, b, g):
-        """The platform point chain i implies, and its derivative in gamma_i (both m, (3,))."""
-        l1, l2 = self.params.l_C2C3, self.params.l_C1C2
-        sa, ca, sb, cb, sg, cg = math.sin(a), math.cos(a), math.sin(b), math.cos(b), math.sin(g), math.cos(g)
-        R = self._R[i]
-        v = R @ np.array([-l2 * sg, l1 * ca - l2 * cg * cb, l1 * sa - l2 * cg * sb])
-        dv = R @ np.array([-l2 * cg, l2 * sg * cb, l2 * sg * sb])
-        return self._base[i] + v, dv
+    def _close(self, motors, sines1, sines2):
+        """(gamma_1, gamma_2, p): the least-squares closure of both chains from the warm start.
 
-    def _chain_jacobian_inverse(self, i, a, b, g):
-        """B_i^-1 (3 x 3, rad/m): the chain's joint rates from the velocity of its end (eqs. (3), (4))."""
-        l1, l2 = self.params.l_C2C3, self.params.l_C1C2
-        sa, ca, sb, cb, sg, cg = math.sin(a), math.cos(a), math.sin(b), math.cos(b), math.sin(g), math.cos(g)
-        local = np.array([[0.0, 0.0, -l2 * cg],
-                          [-l1 * sa, l2 * cg * sb, l2 * sg * cb],
-                          [l1 * ca, -l2 * cg * cb, l2 * sg * sb]])
-        return np.linalg.inv(self._R[i] @ local)
+        Quantized encoders make the four angles slightly inconsistent: the least-squares gammas, with the
+        platform midway between the chains' two ends, are the estimate. ValueError if the gap stays
+        above max_gap_m.
+        """
+        (f1, f2), l1, l2 = self._frames, self._l1, self._l2
+        g1, g2 = self._gamma
+        for _ in range(self._max_iterations):
+            (p1x, p1y, p1z), (d1x, d1y, d1z) = sk.platform_point(f1, l1, l2, sines1, g1)
+            (p2x, p2y, p2z), (d2x, d2y, d2z) = sk.platform_point(f2, l1, l2, sines2, g2)
+            rx, ry, rz = p1x - p2x, p1y - p2y, p1z - p2z
+            # Normal equations of the 3 x 2 problem [d1, -d2] step = r, solved in closed form (2 x 2).
+            a11, a12, a22 = d1x * d1x + d1y * d1y + d1z * d1z, -(d1x * d2x + d1y * d2y + d1z * d2z), \
+                d2x * d2x + d2y * d2y + d2z * d2z
+            h1, h2 = d1x * rx + d1y * ry + d1z * rz, -(d2x * rx + d2y * ry + d2z * rz)
+            det = a11 * a22 - a12 * a12
+            if det == 0.0:  # the two circles' tangents are parallel: no step
+                raise _no_closure(motors)
+            s1, s2 = (a22 * h1 - a12 * h2) / det, (a11 * h2 - a12 * h1) / det
+            g1, g2 = g1 - s1, g2 - s2
+            if abs(s1) < _STEP_TOLERANCE and abs(s2) < _STEP_TOLERANCE:
+                break
+        if not math.sqrt(rx * rx + ry * ry + rz * rz) < self._max_gap:
+            raise _no_closure(motors)
+        return g1, g2, (0.5 * (p1x + p2x), 0.5 * (p1y + p2y), 0.5 * (p1z + p2z))
+
+    def _statics(self, sines1, g1, sines2, g2):
+        """((J_a^T)^+ as 4 rows, M_a (4,)) at the closed configuration.
+
+        One full Jacobian J = [B_1^-1; B_2^-1] serves both: F_e = J^T M_c + F_m (eq. (10)) and J_a = its
+        motor rows (the same as kinematics.full_jacobian, one configuration in floats).
+        """
+        (f1, f2), l1, l2 = self._frames, self._l1, self._l2
+        J1 = sk.inverse3(sk.chain_B(f1, l1, l2, sines1, g1))
+        J2 = sk.inverse3(sk.chain_B(f2, l1, l2, sines2, g2))
+        M1 = statics.chain_gravity_torques(self._gravity, sines1[1], sines1[3], sines1[2], math.sin(g1), math.cos(g1))
+        M2 = statics.chain_gravity_torques(self._gravity, sines2[1], sines2[3], sines2[2], math.sin(g2), math.cos(g2))
+        (m0, m1, m2), (m3, m4, m5) = M1, M2
+        F_e = [j0 * m0 + j1 * m1 + j2 * m2 + j3 * m3 + j4 * m4 + j5 * m5 + w  # (J^T M_c + F_m)_x, _y, _z
+               for j0, j1, j2, j3, j4, j5, w in zip(*J1, *J2, self._platform_weight)]
+        # (J_a^T)^+ = J_a (J_a^T J_a)^-1 for a J_a of full column rank (away from singularities).
+        T = sk.right_inverse_of_transpose((J1[0], J1[1], J2[0], J2[1]))
+        fx, fy, fz = F_e
+        return T, [t0 * fx + t1 * fy + t2 * fz for t0, t1, t2 in T]
 
     def configuration(self, motors) -> np.ndarray:
         """(2, 3) rad, rows (alpha_i, beta_i, gamma_i), from motors = (alpha1, beta1, alpha2, beta2)."""
@@ -61,36 +103,16 @@ class DeltaModel:
         key = motors.tobytes()
         if key == self._key:
             return self._q
-        a1, b1, a2, b2 = motors
-        gamma = self._gamma.copy()
-        # Quantized encoders make the four angles slightly inconsistent: the least-squares gammas, with
-        # the platform midway between the chains' two ends, are the estimate.
-        for _ in range(self._max_iterations):
-            p1, d1 = self._platform_from_chain(0, a1, b1, gamma[0])
-            p2, d2 = self._platform_from_chain(1, a2, b2, gamma[1])
-            r = p1 - p2
-            # Normal equations of the 3 x 2 problem [d1, -d2] step = r, solved in closed form (2 x 2).
-            a11, a12, a22 = d1 @ d1, -(d1 @ d2), d2 @ d2
-            g1, g2 = d1 @ r, -(d2 @ r)
-            det = a11 * a22 - a12 * a12
-            step = np.array([(a22 * g1 - a12 * g2) / det, (a11 * g2 - a12 * g1) / det])
-            gamma -= step
-            if np.abs(step).max() < 1e-10:  # rad: well below an encoder count
-                break
-        if not np.sqrt(r @ r) < self._max_gap:
-            raise ValueError(f"no platform position closes both chains at motor angles {motors.tolist()}")
-        self._gamma, self._key = gamma, key
-        self._q = np.array([[a1, b1, gamma[0]], [a2, b2, gamma[1]]])
-        self._p = 0.5 * (p1 + p2)
-        # One full Jacobian J = [B_1^-1; B_2^-1] serves both: F_e = J^T M_c + F_m (eq. (10)) and J_a = its
-        # motor rows (the same as kinematics.full_jacobian, without its batching overhead at 1 kHz).
-        J = np.vstack([self._chain_jacobian_inverse(0, a1, b1, gamma[0]),
-                       self._chain_jacobian_inverse(1, a2, b2, gamma[1])])
-        F_e = J.T @ statics.joint_gravity_torques(self.params, self._q) + self._platform_weight
-        J_a = J[list(kinematics.ACTIVE_ROWS)]
-        # (J_a^T)^+ = J_a (J_a^T J_a)^-1 for a J_a of full column rank (away from singularities).
-        self._T = J_a @ np.linalg.inv(J_a.T @ J_a)
-        self._M_a = self._T @ F_e
+        if motors.shape != (4,):
+            raise ValueError(f"motors must be the 4 motor angles (alpha1, beta1, alpha2, beta2) in rad, got shape {motors.shape}")
+        a1, b1, a2, b2 = motors.tolist()
+        sines1, sines2 = sk.motor_sines(a1, b1), sk.motor_sines(a2, b2)
+        g1, g2, p = self._close(motors, sines1, sines2)
+        self._gamma = (g1, g2)
+        T, M_a = self._statics(sines1, g1, sines2, g2)
+        self._q = np.array([[a1, b1, g1], [a2, b2, g2]])
+        self._p, self._T, self._M_a = np.array(p), np.array(T), np.array(M_a)
+        self._key = key
         return self._q
 
     def platform_position(self, motors) -> np.ndarray:

@@ -100,6 +100,22 @@ def joint_gravity_torques(params: DeltaParameters, q) -> np.ndarray:
     return t.reshape(t.shape[:-2] + (6,))
 
 
+def chain_gravity_coefficients(params: DeltaParameters) -> tuple[float, ...]:
+    """The constants of joint_gravity_torques, for chain_gravity_torques (one chain at a time, in floats)."""
+    m1, m2, m3, m4, m5 = (float(m) for m in params.chain_masses())
+    g, l1 = float(params.g), float(params.l_C2C3)
+    return ((m1 * params.l_C3P1 + (m3 + m4) * l1 + m5 * params.l_C4P5) * g, m2 * params.l_C3P2, m3 * params.l_C2P3,
+            m4 * params.l_C2P4, m5 * params.l_C3C4, g, m3 * g * params.l_C2P3)
+
+
+def chain_gravity_torques(coefficients, cos_alpha: float, cos_beta: float, sin_beta: float, sin_gamma: float,
+                          cos_gamma: float) -> tuple[float, float, float]:
+    """(M_alpha, M_beta, M_gamma) N*m of one chain: joint_gravity_torques in scalar math, for the 1 kHz path;
+    coefficients from chain_gravity_coefficients."""
+    k_alpha, k2, k3, k4, k5, g, k_gamma = coefficients
+    return (k_alpha * cos_alpha, (k2 - k3 * cos_gamma - k4 + k5) * g * cos_beta, k_gamma * sin_gamma * sin_beta)
+
+
 def platform_weight(params: DeltaParameters) -> np.ndarray:
     """F_m = (0, 0, (m_e + m_aux) g), N: the balance force of the platform and the auxiliary component."""
     return np.array([0.0, 0.0, (params.m_e + params.m_aux) * params.g])
