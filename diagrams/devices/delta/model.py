@@ -97,12 +97,12 @@ class DeltaModel:
         fx, fy, fz = F_e
         return T, [t0 * fx + t1 * fy + t2 * fz for t0, t1, t2 in T]
 
-    def configuration(self, motors) -> np.ndarray:
-        """(2, 3) rad, rows (alpha_i, beta_i, gamma_i), from motors = (alpha1, beta1, alpha2, beta2)."""
+    def _solve(self, motors) -> None:
+        """Solves for a new reading (motors, rad); nothing to do for the last one again."""
         motors = np.asarray(motors, dtype=float)
         key = motors.tobytes()
         if key == self._key:
-            return self._q
+            return
         if motors.shape != (4,):
             raise ValueError(f"motors must be the 4 motor angles (alpha1, beta1, alpha2, beta2) in rad, got shape {motors.shape}")
         a1, b1, a2, b2 = motors.tolist()
@@ -110,24 +110,31 @@ class DeltaModel:
         g1, g2, p = self._close(motors, sines1, sines2)
         self._gamma = (g1, g2)
         T, M_a = self._statics(sines1, g1, sines2, g2)
-        self._q = np.array([[a1, b1, g1], [a2, b2, g2]])
-        self._p, self._T, self._M_a = np.array(p), np.array(T), np.array(M_a)
+        # The force map and the gravity torques serve every tick; q and p are built when asked for.
+        self._T, self._M_a = np.array(T), np.array(M_a)
+        self._rows, self._p, self._q = ((a1, b1, g1), (a2, b2, g2)), p, None
         self._key = key
+
+    def configuration(self, motors) -> np.ndarray:
+        """(2, 3) rad, rows (alpha_i, beta_i, gamma_i), from motors = (alpha1, beta1, alpha2, beta2)."""
+        self._solve(motors)
+        if self._q is None:
+            self._q = np.array(self._rows)
         return self._q
 
     def platform_position(self, motors) -> np.ndarray:
         """p (m) from the motor angles."""
-        self.configuration(motors)
-        return self._p.copy()
+        self._solve(motors)
+        return np.array(self._p)
 
     def gravity_torque(self, motors) -> np.ndarray:
         """M_a (N*m, 4): the minimum-norm motor torques that hold the device still (eq. (11))."""
-        self.configuration(motors)
+        self._solve(motors)
         return self._M_a
 
     def force_to_torque(self, motors) -> np.ndarray:
         """(J_a^T)^+ (4 x 3): minimum-norm motor torques that make the platform push with F (N)."""
-        self.configuration(motors)
+        self._solve(motors)
         return self._T
 
     def rotor_inertia_reflected(self) -> np.ndarray:
