@@ -64,8 +64,9 @@ class DeltaModel:
             (p2x, p2y, p2z), (d2x, d2y, d2z) = sk.platform_point(f2, l1, l2, sines2, g2)
             rx, ry, rz = p1x - p2x, p1y - p2y, p1z - p2z
             # Normal equations of the 3 x 2 problem [d1, -d2] step = r, solved in closed form (2 x 2).
-            a11, a12, a22 = d1x * d1x + d1y * d1y + d1z * d1z, -(d1x * d2x + d1y * d2y + d1z * d2z), \
-                d2x * d2x + d2y * d2y + d2z * d2z
+            a11 = d1x * d1x + d1y * d1y + d1z * d1z
+            a12 = -(d1x * d2x + d1y * d2y + d1z * d2z)
+            a22 = d2x * d2x + d2y * d2y + d2z * d2z
             h1, h2 = d1x * rx + d1y * ry + d1z * rz, -(d2x * rx + d2y * ry + d2z * rz)
             det = a11 * a22 - a12 * a12
             if det == 0.0:  # the two circles' tangents are parallel: no step
