@@ -11,10 +11,13 @@ import math
 import sys
 
 from pydrake import symbolic
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.common.value import Value
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
 from pydrake.systems.primitives import SymbolicVectorSystem
 
 from hapticsim.systems.validation import positive_int
+
+_GOOD, _NON_FINITE, _REJECTED = 0, 1, 2  # the verdict on a reading
 
 
 class ReadingGuard(LeafSystem):
@@ -53,12 +56,21 @@ class ReadingGuard(LeafSystem):
         self._held = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._hold)
         self.DeclareInitializationDiscreteUpdateEvent(self._first_hold)
+        # This tick's verdict on the reading, computed once for both outputs and the update.
+        self._verdict = self.DeclareCacheEntry(
+            description="verdict", value_producer=ValueProducer(allocate=lambda: Value[object](None),
+                                                                calc=self._calc_verdict),
+            prerequisites_of_calc={self.all_input_ports_ticket()})
         self.DeclareVectorOutputPort("joint_angle", n, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()})
         self.DeclareVectorOutputPort("reading_ok", 1, self._calc_ok, prerequisites_of_calc={self.all_input_ports_ticket()})
 
-    def _good(self, angles) -> bool:
-        return math.isfinite(sum(angles.tolist())) and (self._accepted is None or bool(self._accepted(angles)))
+    def _calc_verdict(self, context, value):
+        angles = self._input.Eval(context)
+        if not math.isfinite(sum(angles.tolist())):
+            value.set_value(_NON_FINITE)
+        else:
+            value.set_value(_GOOD if self._accepted is None or bool(self._accepted(angles)) else _REJECTED)
 
     def _first_hold(self, context, discrete_state):
         # Finite is all that is asked at initialization: the station's own first reading may not be in
@@ -69,17 +81,15 @@ class ReadingGuard(LeafSystem):
             discrete_state.get_mutable_vector(self._held).SetFromVector(angles)
 
     def _hold(self, context, discrete_state):
-        angles = self._input.Eval(context)
-        if self._good(angles):
-            discrete_state.get_mutable_vector(self._held).SetFromVector(angles)
+        if self._verdict.Eval(context) == _GOOD:
+            discrete_state.get_mutable_vector(self._held).SetFromVector(self._input.Eval(context))
 
     def _calc(self, context, output):
-        angles = self._input.Eval(context)
-        output.SetFromVector(angles if self._good(angles) else context.get_discrete_state(self._held).value())
+        good = self._verdict.Eval(context) == _GOOD
+        output.SetFromVector(self._input.Eval(context) if good else context.get_discrete_state(self._held).value())
 
     def _calc_ok(self, context, output):
-        angles = self._input.Eval(context)
-        output.SetAtIndex(0, 0.0 if math.isfinite(sum(angles.tolist())) and not self._good(angles) else 1.0)
+        output.SetAtIndex(0, 0.0 if self._verdict.Eval(context) == _REJECTED else 1.0)
 
 
 class FiniteReadingGuard(Diagram):
