@@ -15,6 +15,7 @@ one register_device line in diagrams/devices/registry.py.
 """
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -94,6 +95,12 @@ class Device(ABC):
     @abstractmethod
     def measured_handle_position(self, model, motor_angles) -> np.ndarray:
         """Forward kinematics: the handle position (m) at these motor angles (rad)."""
+
+    def handle_position_function(self, model) -> Callable[[np.ndarray], np.ndarray]:
+        """The forward kinematics as one callable, motor angles (rad) -> handle position (3, m), for a
+        system on the 1 kHz path (systems/rendering/handle_state.py). It may raise ValueError for angles
+        that have no configuration. By default measured_handle_position with this model."""
+        return lambda motor_angles: self.measured_handle_position(model, motor_angles)
 
     @abstractmethod
     def force_map(self, model, motor_angles) -> np.ndarray:

@@ -103,3 +103,31 @@ delta-operator-hand:
   backend: !SimulatedDevice
     friction: {coulomb: [0.01, 0.01, 0.01, 0.01], viscous: [0.001, 0.001, 0.001, 0.001], stribeck: [0, 0, 0, 0]}
   test_bed: !OperatorHand {stiffness: 2000.0, damping: 20.0, amplitude_m: [0.025, 0.025, 0.025]}
+
+five-link-wall:
+  # A virtual wall (a one-sided plane, K = 400 N/m, no damper) 1 cm below the handle's start, normal +z, rendered
+  # from the encoder angles; gravity compensated. An operator's hand moves the handle along a random path
+  # (3 cm per axis) and presses it into the wall now and then: the summary's max_hand_force_N includes the
+  # wall's push. --set environment.stiffness=... tries another wall (`hapticsim experiment z-width five-link`
+  # gives the stiffest this device displays stably).
+  device: five-link
+  initial_q: [0.0, 0.6, -0.2]
+  duration: 4.0
+  environment: !Wall {point: [0.0, 0.0, -0.01], normal: [0.0, 0.0, 1.0], stiffness: 400.0}
+  controller:
+    gravity: true
+  backend: !SimulatedDevice
+    friction: {coulomb: [0.02, 0.03, 0.03], viscous: [0.002, 0.002, 0.002]}
+  test_bed: !OperatorHand {}
+
+delta-wall:
+  # The delta platform and the same wall 1 cm below its home position (K = 1000 N/m), gravity compensated, an
+  # operator's hand moving it along a random path through a firm grasp as in delta-operator-hand.
+  device: delta
+  duration: 4.0
+  environment: !Wall {point: [0.0, 0.0, -0.01], normal: [0.0, 0.0, 1.0], stiffness: 1000.0}
+  controller:
+    gravity: true
+  backend: !SimulatedDevice
+    friction: {coulomb: [0.01, 0.01, 0.01, 0.01], viscous: [0.001, 0.001, 0.001, 0.001], stribeck: [0, 0, 0, 0]}
+  test_bed: !OperatorHand {stiffness: 2000.0, damping: 20.0, amplitude_m: [0.025, 0.025, 0.025]}

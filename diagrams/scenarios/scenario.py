@@ -1,8 +1,9 @@
 """Scenarios: a typed dataclass per run, loaded from YAML; the built-in ones live in builtin_scenarios.yaml.
 
 Swappable parts are tagged unions: the station back-end (`!SimulatedDevice {...}` or `!DriverStub
-{...}`) and the test bed (`!Free {}`, `!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand
-{...}`, fields and units in diagrams/test_beds/). Unknown keys are refused.
+{...}`), the test bed (`!Free {}`, `!ForceClamp {...}`, `!LinearStage {...}` or `!OperatorHand
+{...}`, fields and units in diagrams/test_beds/) and the virtual environment (`!Wall`, `!Spring`,
+`!Sphere`, `!Field`, in environment.py). Unknown keys are refused.
 """
 
 import math
@@ -18,6 +19,7 @@ from hapticsim.diagrams.common.parameter_files import first_line
 from hapticsim.diagrams.common.yaml_files import check_against_schema, read_yaml_mapping
 from hapticsim.diagrams.control.config import ControllerConfig
 from hapticsim.diagrams.devices import device_names
+from hapticsim.diagrams.scenarios.environment import Environment, Field, Sphere, Spring, Wall
 from hapticsim.diagrams.test_beds import ForceClamp, Free, LinearStage, OperatorHand, TestBed
 from hapticsim.hardware.simulated_device import SimulatedDevice
 from hapticsim.hardware.station import Backend
@@ -39,6 +41,10 @@ class Scenario:
     # Hz; 0: desired_force is held from desired_force_start; > 0: the command is the sine
     # desired_force * sin(2 pi f (t - desired_force_start)) from then on (below the controller's Nyquist)
     desired_force_frequency_hz: float = 0.0
+    # A virtual environment (`!Wall {...}`, `!Spring {...}`, `!Sphere {...}`, `!Field {...}`;
+    # diagrams/scenarios/environment.py) rendered from the measured handle position: when given it replaces
+    # desired_force (which must then stay zero, with no start time or frequency).
+    environment: Environment | None = None
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     backend: Backend = field(default_factory=SimulatedDevice)
     test_bed: TestBed = field(default_factory=Free)
@@ -56,6 +62,11 @@ class Scenario:
             if len(self.desired_force) != 3 or not all(math.isfinite(f) for f in self.desired_force):
                 raise ValueError(f"desired_force needs 3 finite values in N (got {self.desired_force})")
             self.controller.validate("controller")
+            if self.environment is not None:
+                self.environment.validate()
+                if any(self.desired_force) or self.desired_force_start or self.desired_force_frequency_hz:
+                    raise ValueError("an environment gives the desired force: leave desired_force, "
+                                     "desired_force_start and desired_force_frequency_hz unset")
             nyquist = 0.5 / self.controller.period
             if not (math.isfinite(self.desired_force_frequency_hz) and 0 <= self.desired_force_frequency_hz < nyquist):
                 raise ValueError(
@@ -109,4 +120,4 @@ def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
 
 
 __all__ = ["Scenario", "load_scenario", "builtin_scenario_names",
-           "ForceClamp", "Free", "LinearStage", "OperatorHand"]
+           "ForceClamp", "Free", "LinearStage", "OperatorHand", "Wall", "Spring", "Sphere", "Field"]

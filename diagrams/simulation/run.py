@@ -116,18 +116,29 @@ def _desired_force_source(scenario: Scenario):
     return TrajectorySource(PiecewisePolynomial.ZeroOrderHold([0.0, start, start + 1.0], samples))
 
 
+def _force_source(builder, scenario: Scenario, station: Station, device: Device, model, initial):
+    """The desired force's output port and the signals it adds to the log: the scenario's environment,
+    rendered from the encoder angles, or its constant or sinusoidal force."""
+    if scenario.environment is None:
+        return builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario)).get_output_port(), {}
+    return scenario.environment.build(
+        builder, station.diagram.GetOutputPort(ENCODER_ANGLE), device.handle_position_function(model),
+        num_motors=device.num_motors, period=scenario.controller.period,
+        cutoff_hz=scenario.controller.derivative_cutoff_hz, origin=device.handle_position_at(model, initial))
+
+
 def _connect_commands(builder, station, controller, source, tap):
     """Station readings and the desired force to the controller, through the tap if there is one; returns
     the desired-force port the controller gets."""
     if tap is None:
         for port in (ENCODER_ANGLE, ENCODER_SAMPLE):
             builder.Connect(station.GetOutputPort(port), controller.GetInputPort(port))
-        builder.Connect(source.get_output_port(), controller.GetInputPort(DESIRED_FORCE))
-        return source.get_output_port()
+        builder.Connect(source, controller.GetInputPort(DESIRED_FORCE))
+        return source
     builder.AddNamedSystem("tap", tap)
     for port in (ENCODER_ANGLE, ENCODER_SAMPLE):
         builder.Connect(station.GetOutputPort(port), tap.GetInputPort(port))
-    builder.Connect(source.get_output_port(), tap.GetInputPort(DESIRED_FORCE))
+    builder.Connect(source, tap.GetInputPort(DESIRED_FORCE))
     for port in (ENCODER_ANGLE, ENCODER_SAMPLE, DESIRED_FORCE, SAFETY_ENABLE, SAFETY_STOP):
         builder.Connect(tap.GetOutputPort(port), controller.GetInputPort(port))
     return tap.GetOutputPort(DESIRED_FORCE)
@@ -145,7 +156,9 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), with a force
     clamp, a linear stage or an operator's hand sensor_force (N, the force the handle exerts on the
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
-    its start), and with an operator's hand hand_position (m, the hand's point).
+    its start), and with an operator's hand hand_position (m, the hand's point). With an environment also
+    handle_measured (m, from the encoders) and handle_velocity (m/s, the estimate it renders from), and
+    with its passivity controller observed_energy (J) and passivity_damping (N*s/m).
     """
     device, params, model, initial = _device_at_start(name, scenario)
     period = scenario.controller.period
@@ -157,7 +170,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
-    source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
+    source, rendered = _force_source(builder, scenario, station, device, model, initial)
     builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
     commanded = _connect_commands(builder, station.diagram, controller, source, tap)
 
@@ -172,6 +185,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
             ports[signal] = station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + signal)
     for signal in SAFETY_OUTPUTS:  # the supervisor's state, cause and force scale
         ports[signal] = controller.GetOutputPort(signal)
+    ports.update(rendered)
     logger, logged = _add_logger(builder, ports, period)
     if station.mechanism is not None and meshcat is not None:
         MeshcatVisualizer.AddToBuilder(

@@ -81,6 +81,11 @@ class DeltaDevice(Device):
     def measured_handle_position(self, model: DeltaModel, motor_angles) -> np.ndarray:
         return model.platform_position(motor_angles)
 
+    def handle_position_function(self, model: DeltaModel):
+        # The closure's Gauss-Newton solve, warm-started and remembered per reading: the controller's force
+        # map at the same reading then costs nothing more.
+        return model.platform_position
+
     def force_map(self, model: DeltaModel, motor_angles) -> np.ndarray:
         return model.force_to_torque(motor_angles)
 

@@ -84,6 +84,9 @@ class FiveLinkDevice(Device):
     def measured_handle_position(self, model: FiveLinkModel, motor_angles) -> np.ndarray:
         return model.handle_position(motor_angles)
 
+    def handle_position_function(self, model: FiveLinkModel):
+        return model.handle_position  # the loop is closed: theta alone puts the handle
+
     def force_map(self, model: FiveLinkModel, motor_angles) -> np.ndarray:
         return model.jacobian(motor_angles).T
 

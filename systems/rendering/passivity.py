@@ -1,0 +1,83 @@
+"""A passivity observer and a passivity controller (Hannaford and Ryu, 2002) around a virtual environment."""
+
+import math
+
+from pydrake.systems.framework import LeafSystem
+
+
+def passivity_step(energy, force, displacement, period, max_damping):
+    """One period of the observer and controller: (force out (3, N), energy after (J), damping alpha (N*s/m)).
+
+    energy: what the environment has absorbed so far (J): the sum of -F . dp, F the force on the operator.
+    force: the environment's force now; displacement: the handle's motion over the last period (m), so
+    v = displacement / period. If energy - F . v T < 0 the environment would have generated energy: the
+    controller adds the damper alpha = -(energy - F . v T) / (T |v|^2) (at most max_damping), F - alpha v,
+    whose dissipation alpha |v|^2 T is credited back to the energy.
+    """
+    v = [d / period for d in displacement]
+    vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+    observed = energy - period * (force[0] * v[0] + force[1] * v[1] + force[2] * v[2])
+    if observed >= 0.0 or vv == 0.0:
+        return list(force), observed, 0.0
+    alpha = min(-observed / (period * vv), max_damping)
+    return [force[i] - alpha * v[i] for i in range(3)], observed + alpha * vv * period, alpha
+
+
+class PassivityController(LeafSystem):
+    """Between an environment and the controller: force in, desired_force out, passive by construction.
+
+    .. pydrake_system::
+
+        name: PassivityController
+        input_ports:
+        - force
+        - handle_position
+        output_ports:
+        - desired_force
+        - observed_energy
+        - passivity_damping
+
+    force (3, N): the environment's; handle_position (3, m). desired_force (3, N): force, with the
+    passivity controller's variable damper when the observer's energy turns negative (passivity_step).
+    observed_energy (1, J): the energy the environment has absorbed, after the controller; passivity_damping
+    (1, N*s/m): alpha this period. The observer uses the displacement over the last period and the force of
+    this one, as Hannaford and Ryu's one-port observer does; it does not know of the amplifier's period of
+    lag behind the command, so it underestimates the energy a delayed wall generates.
+
+    Args:
+        period: s (> 0). max_damping: N*s/m (> 0), alpha's ceiling (a damper larger than the device
+            can display stably at this period is itself active).
+    """
+
+    def __init__(self, period, max_damping=math.inf):
+        super().__init__()
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"period must be positive and finite (got {period} s)")
+        if not max_damping > 0:
+            raise ValueError(f"max_damping must be positive (got {max_damping} N*s/m)")
+        self._period, self._max = float(period), float(max_damping)
+        self._force = self.DeclareVectorInputPort("force", 3)
+        self._position = self.DeclareVectorInputPort("handle_position", 3)
+        self._state = self.DeclareDiscreteState(4)  # energy (1), last position (3)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        depends = {self.all_input_ports_ticket(), self.xd_ticket()}
+        self.DeclareVectorOutputPort("desired_force", 3, lambda c, o: o.SetFromVector(self._now(c)[0]),
+                                     prerequisites_of_calc=depends)
+        self.DeclareVectorOutputPort("observed_energy", 1, lambda c, o: o.SetAtIndex(0, self._now(c)[1]),
+                                     prerequisites_of_calc=depends)
+        self.DeclareVectorOutputPort("passivity_damping", 1, lambda c, o: o.SetAtIndex(0, self._now(c)[2]),
+                                     prerequisites_of_calc=depends)
+
+    def _now(self, context):
+        x = context.get_discrete_state(self._state).get_value().tolist()
+        p = self._position.Eval(context).tolist()
+        displacement = [p[i] - x[1 + i] for i in range(3)]
+        return passivity_step(x[0], self._force.Eval(context).tolist(), displacement, self._period, self._max)
+
+    def _initialize(self, context, state):
+        state.get_mutable_vector(self._state).SetFromVector([0.0, *self._position.Eval(context).tolist()])
+
+    def _update(self, context, state):
+        _, energy, _ = self._now(context)
+        state.get_mutable_vector(self._state).SetFromVector([energy, *self._position.Eval(context).tolist()])

@@ -1,0 +1,71 @@
+"""Virtual environments in runs: a wall held at rest against a clamp, scenario fields, the built-in walls."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import hapticsim
+from hapticsim.diagrams.scenarios.overrides import apply_overrides
+from hapticsim.diagrams.scenarios.scenario import Sphere, Wall
+
+
+@pytest.mark.parametrize("base", ["five-link-force-display", "delta-force-display"])
+def test_a_wall_held_at_rest_pushes_on_the_clamp_with_k_times_its_penetration(base):
+    """The clamp holds the handle 1 cm inside a wall (normal +z, K = 300 N/m), gravity compensated: the clamp
+    reads K times the penetration (from the true handle position), within 2 %. Open-loop rendering: what
+    separates them is the encoders' quantization of the measured position, and the current DAC."""
+    name, scenario = hapticsim.load_scenario(base)
+    K, depth = 300.0, 0.01
+    scenario = dataclasses.replace(scenario, desired_force=[0.0, 0.0, 0.0], desired_force_start=0.0, duration=0.6,
+                                   environment=Wall(point=[0.0, 0.0, depth], normal=[0.0, 0.0, 1.0], stiffness=K))
+    log = hapticsim.simulate(name, scenario.validate())
+    z, sensor = log.signals["handle_position"][:, 2], log.signals["sensor_force"]
+    at_rest = log.time >= 0.4
+    penetration = z[0] + depth - z[at_rest]
+    assert 0.009 < penetration.mean() < 0.0101  # the clamp gives a little under the wall's push
+    assert sensor[at_rest, 2].mean() == pytest.approx(K * penetration.mean(), rel=0.02)
+    assert np.abs(sensor[at_rest, :2]).max() < 0.02 * K * depth  # along the normal only
+
+
+def test_environment_is_a_tagged_union_and_replaces_the_desired_force():
+    _, scenario = hapticsim.load_scenario("five-link-hold")
+    sphere = apply_overrides(scenario, ["environment=!Sphere {radius: 0.03, stiffness: 500}"])
+    assert sphere.environment == Sphere(radius=0.03, stiffness=500.0)
+    with pytest.raises(ValueError, match="environment.radius"):
+        apply_overrides(scenario, ["environment=!Sphere {radius: -1}"])
+    with pytest.raises(ValueError, match="environment gives the desired force"):
+        apply_overrides(scenario, ["environment=!Field {}", "desired_force=[0, 0, 1]"])
+    with pytest.raises(ValueError):
+        apply_overrides(scenario, ["environment=!Wall {stiffnes: 1}"])
+
+
+def test_a_sphere_in_a_run_keeps_its_proxy_on_the_surface():
+    """The five-link handle held by the hand at its start, 5 mm inside a sphere (centre 2.5 cm below, radius
+    3 cm): the force is K times the proxy's offset, outwards, with the proxy on the surface."""
+    name, scenario = hapticsim.load_scenario("five-link-wall")
+    sphere = Sphere(centre=[0.005, 0.0, -0.025], radius=0.03, stiffness=300.0)
+    log = hapticsim.simulate(name, dataclasses.replace(scenario, environment=sphere), duration=0.5)
+    p = log.signals["handle_measured"]
+    centre = log.signals["handle_position"][0] + np.array(sphere.centre)  # the true start is the origin
+    force = log.signals["desired_force"]
+    # The proxy is where F / K puts it from the measured handle: on the surface, radially out from p.
+    proxy = p + force / 300.0
+    inside = np.linalg.norm(p - centre, axis=1) < 0.03
+    assert inside.mean() > 0.5
+    np.testing.assert_allclose(np.linalg.norm(proxy[inside] - centre, axis=1), 0.03, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["five-link-wall", "delta-wall"])
+def test_builtin_walls_are_felt(name):
+    _, scenario = hapticsim.load_scenario(name)
+    log = hapticsim.simulate(name, scenario, duration=1.5)
+    z, force = log.signals["handle_position"][:, 2], log.signals["desired_force"]
+    # Only pushes up, only when the handle is below the plane, and as K times the (measured) penetration.
+    wall_z = log.signals["handle_position"][0, 2] - 0.01  # from the true start (the plant's, at rest)
+    penetration = wall_z - log.signals["handle_measured"][:, 2]
+    K = scenario.environment.stiffness
+    np.testing.assert_allclose(force[:, 2], K * np.maximum(penetration, 0.0), atol=K * 1e-7)
+    assert not force[:, :2].any()
+    assert (force[:, 2] > 0).any()
+    assert z.min() > wall_z - 0.02  # the wall holds the handle up
