@@ -17,6 +17,7 @@ from hapticsim.diagrams.app.device_commands import cmd_inspect, cmd_params, cmd_
 from hapticsim.diagrams.app.safety_commands import cmd_safety_check
 from hapticsim.diagrams.app.study_commands import (
     cmd_bench,
+    cmd_datasheet,
     cmd_evaluate,
     cmd_experiment,
     cmd_optimize_passive,
@@ -118,20 +119,31 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.set_defaults(run=cmd_evaluate)
 
     experiment = commands.add_parser("experiment", help="run one of the papers' experiments")
-    experiment.add_argument("name", choices=("parasitic-force", "gravity-compensation", "force-display"),
+    experiment.add_argument("name", choices=("parasitic-force", "gravity-compensation", "force-display", "z-width"),
                             help="parasitic-force: five-link, Fig. 10 of its paper; gravity-compensation: delta, "
                             "calibrated torques and an operator's manipulation (Figs. 10, 11); force-display: "
-                            "delta, 6 N with combined compensation (Fig. 12)")
+                            "delta, 6 N with combined compensation (Fig. 12); z-width DEVICE: the walls a device "
+                            "displays stably")
+    experiment.add_argument("device", nargs="?", choices=DEVICES, help="z-width: the device")
     experiment.add_argument("--json", help="also write the results here")
     experiment.add_argument("--out", help="directory for the figures (default: out/NAME)")
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
     experiment.add_argument("--grid", help="delta experiments: the passive-fitted calibration grid for the combined "
                             "compensation (default: calibrate the region the experiment uses)")
-    experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2)")
+    experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2); "
+                            "z-width: simulation processes (default 1)")
     experiment.add_argument("--dask", metavar="ADDRESS|local:N", help="delta experiments: run the calibrations on "
                             "the Dask scheduler at ADDRESS, or on a local cluster of N processes (needs "
                             "hapticsim[cluster]); instead of --workers")
     experiment.set_defaults(run=cmd_experiment)
+
+    sheet = commands.add_parser("datasheet", help="a device's force, stable stiffness and damping, and workspace, "
+                                "beside CHAI3D's commercial devices")
+    sheet.add_argument("device", choices=DEVICES)
+    sheet.add_argument("--json", help="also write the results here")
+    sheet.add_argument("--quick", action="store_true", help="a coarse stiffness sweep, for a fast look")
+    sheet.add_argument("--workers", type=int, help="simulation processes (default 1)")
+    sheet.set_defaults(run=cmd_datasheet)
 
     report = commands.add_parser("report", help="evaluate the built-in devices and write DIR/index.html")
     report.add_argument("--out", default="out/report", help="report directory (default: out/report)")

@@ -11,8 +11,10 @@ from hapticsim.diagrams.app.report import build_report
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.evaluation import gravity_compensation as experiments
 from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
+from hapticsim.diagrams.studies.evaluation.datasheet import datasheet, format_datasheet
 from hapticsim.diagrams.studies.evaluation.five_link import EvaluationSettings, evaluate_five_link
 from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
+from hapticsim.diagrams.studies.evaluation.z_width import ZWidthSettings, run_z_width
 
 
 def cmd_optimize_passive(args) -> int:
@@ -59,15 +61,44 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_experiment(args) -> int:
+    if args.name == "z-width":
+        return _z_width(args)
+    if args.device is not None:
+        raise ValueError(f"experiment {args.name} takes no device (it is the paper's); only z-width does")
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
-    refuse_given(args, ["grid", "workers", "dask"], "the delta experiments")
+    refuse_given(args, ["grid", "workers", "dask"], "the delta experiments (--workers: and z-width)")
     out = args.out or "out/parasitic-force"
     check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out,
                                  progress=Progress())
     return emit(result, args.json)
+
+
+def _z_width(args) -> int:
+    if args.device is None:
+        raise ValueError("experiment z-width needs a device: hapticsim experiment z-width five-link|delta")
+    refuse_given(args, ["grid", "dask"], "the delta experiments")
+    check_workers(args)
+    settings = ZWidthSettings.quick() if args.quick else ZWidthSettings()
+    if args.workers is not None:
+        settings.workers = args.workers
+    out = args.out or f"out/z-width-{args.device}"
+    check_outputs(out_dir=out, json_path=args.json)
+    result = run_z_width(args.device, settings, out_dir=out, progress=Progress())
+    return emit(result, args.json)
+
+
+def cmd_datasheet(args) -> int:
+    check_workers(args)
+    check_outputs(json_path=args.json)
+    settings = ZWidthSettings.quick() if args.quick else ZWidthSettings()
+    if args.workers is not None:
+        settings.workers = args.workers
+    sheet = datasheet(args.device, settings, progress=Progress())
+    print(format_datasheet(sheet), file=sys.stderr)
+    return emit(sheet, args.json)
 
 
 def _delta_experiment(args) -> int:

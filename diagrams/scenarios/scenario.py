@@ -75,10 +75,12 @@ class Scenario:
                 )
             if isinstance(self.backend, SimulatedDevice):
                 self.backend.validate()
-                if abs(self.backend.time_step - self.controller.period) > 1e-12:
+                steps = self.controller.period / self.backend.time_step
+                if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
                     raise ValueError(
-                        "backend.time_step must equal controller.period (the plant steps once per "
-                        f"control period; got {self.backend.time_step} and {self.controller.period})"
+                        "backend.time_step must be controller.period or a whole fraction of it (the plant "
+                        f"steps once or a whole number of times per control period; got {self.backend.time_step} "
+                        f"and {self.controller.period})"
                     )
             self.test_bed.validate()
             if self.test_bed.needs_plant and not isinstance(self.backend, SimulatedDevice):

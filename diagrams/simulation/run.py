@@ -37,6 +37,7 @@ from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, M
 from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
 
 SAMPLE_AND_HOLD = "logged_sample"  # the ZeroOrderHold every logged signal goes through
+CURRENT_HOLD = "motor_current_hold"  # the ZeroOrderHold of the current, for a plant stepping faster than the loop
 
 
 @dataclass
@@ -127,6 +128,19 @@ def _force_source(builder, scenario: Scenario, station: Station, device: Device,
         cutoff_hz=scenario.controller.derivative_cutoff_hz, origin=device.handle_position_at(model, initial))
 
 
+def _connect_current(builder, scenario: Scenario, controller, station: Station, num_motors: int) -> None:
+    """Controller to station. A plant that steps several times per control period gets the current held
+    over the period (a ZeroOrderHold, as a real controller's DAC holds it), so that it sees one command per
+    period, however often it steps; then the plant between two samples is nearly continuous."""
+    current = controller.GetOutputPort(MOTOR_CURRENT)
+    period = scenario.controller.period
+    if isinstance(scenario.backend, SimulatedDevice) and scenario.backend.time_step < period * (1 - 1e-9):
+        hold = builder.AddNamedSystem(CURRENT_HOLD, ZeroOrderHold(period, num_motors))
+        builder.Connect(current, hold.get_input_port())
+        current = hold.get_output_port()
+    builder.Connect(current, station.diagram.GetInputPort(MOTOR_CURRENT))
+
+
 def _connect_commands(builder, station, controller, source, tap):
     """Station readings and the desired force to the controller, through the tap if there is one; returns
     the desired-force port the controller gets."""
@@ -171,7 +185,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
     source, rendered = _force_source(builder, scenario, station, device, model, initial)
-    builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
+    _connect_current(builder, scenario, controller, station, device.num_motors)
     commanded = _connect_commands(builder, station.diagram, controller, source, tap)
 
     ports = {
@@ -283,9 +297,13 @@ def initial_context(built: BuiltScenario):
     # Run the initialization events now (a driver's first encoder read, filters' first samples), so
     # the loggers' sample-and-holds can start from the signals' values at t = 0 rather than from zero.
     diagram.ExecuteInitializationEvents(context)
-    sample = diagram.GetSubsystemByName(SAMPLE_AND_HOLD)
-    sample_context = sample.GetMyMutableContextFromRoot(context)
-    sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
+    holds = [SAMPLE_AND_HOLD] + ([CURRENT_HOLD] if diagram.HasSubsystemNamed(CURRENT_HOLD) else [])
+    for name in holds:
+        hold = diagram.GetSubsystemByName(name)
+        hold_context = hold.GetMyMutableContextFromRoot(context)
+        hold.SetVectorState(hold_context, hold.get_input_port().Eval(hold_context))
+    if mechanism is not None and len(holds) > 1:
+        settle_amplifiers(built.station.diagram, context)  # to the held current, now that it has its value
     return context
 
 

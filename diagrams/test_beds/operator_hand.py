@@ -42,7 +42,8 @@ class OperatorHand(TestBedBase):
     most), whose frequencies (below 1 Hz) stay well under the grasp's resonance, so the handle follows
     quasi-statically. start_time 0.2 s: the hand holds still while the run's initial transients (the
     controller's filters, a step of desired force) pass, as the force-display scenarios start their
-    force at 0.2 s. seed 0: a fixed path by default.
+    force at 0.2 s. seed 0: a fixed path by default. press_offset_m zero: the hand takes hold of the handle
+    where it is; `hapticsim experiment z-width` offsets it so that the hand presses the handle into a wall.
 
     Signals: sensor_force (3, N, base frame) and hand_position (3, m, base frame). Summary:
     max_hand_force_N, the largest hand force per axis once the hand moves.
@@ -54,6 +55,10 @@ class OperatorHand(TestBedBase):
     segment_time: float = 1.0  # s, time between waypoints
     start_time: float = 0.2  # s, the hand holds still at the start until then
     seed: int = 0  # seeds the waypoints (numpy default_rng)
+    # m, base frame: the hand's point sits this far from where the handle starts, so the grasp presses the
+    # handle with stiffness * press_offset_m from t = 0 (into a virtual wall, say); zero: the hand takes
+    # hold of the handle where it is
+    press_offset_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
     signals = ("sensor_force", "hand_position")
 
@@ -69,6 +74,8 @@ class OperatorHand(TestBedBase):
             raise ValueError(f"OperatorHand.segment_time must be positive (got {self.segment_time} s)")
         if not (self.start_time >= 0 and math.isfinite(self.start_time)):
             raise ValueError(f"OperatorHand.start_time must not be negative (got {self.start_time} s)")
+        if len(self.press_offset_m) != 3 or not all(math.isfinite(a) for a in self.press_offset_m):
+            raise ValueError(f"OperatorHand.press_offset_m needs 3 finite values in m (got {self.press_offset_m})")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"OperatorHand.seed must be a whole number >= 0 (got {self.seed})")
         return self
@@ -93,7 +100,8 @@ class OperatorHand(TestBedBase):
     def add_instruments(self, builder, plant, handle, anchor_position):
         grasp = builder.AddNamedSystem(
             "operator_hand",
-            OperatorHandGrasp(handle.body().index(), handle.GetFixedPoseInBodyFrame().translation(), anchor_position,
+            OperatorHandGrasp(handle.body().index(), handle.GetFixedPoseInBodyFrame().translation(),
+                              np.asarray(anchor_position, dtype=float) + np.asarray(self.press_offset_m, dtype=float),
                               self.stiffness, self.damping, amplitude_m=self.amplitude_m,
                               segment_time=self.segment_time, start_time=self.start_time, seed=self.seed),
         )

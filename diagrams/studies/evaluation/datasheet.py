@@ -1,0 +1,125 @@
+"""`hapticsim datasheet DEVICE`: a device in the terms CHAI3D's device table uses, beside its commercial devices.
+
+    max_continuous_force_N      the force the device displays in every direction at its start (home), each
+                                motor at most at the controller's max_current: min over directions u of
+                                min_i I_max K_i G_i / |(T u)_i|, T the force map
+    max_stable_stiffness_N_per_m the stiffest wall displayed stably at 1 kHz, B = 0, an operator's hand
+                                pressing on the handle (z_width.max_stable_stiffness)
+    max_damping_N_s_per_m       the largest wall damper stable on the softest wall of the sweep
+    workspace_radius_m          the largest sphere about the start that the handle reaches everywhere
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.studies.evaluation import z_width
+
+# CHAI3D's figures for the devices it supports (max force, max stable stiffness at 1 kHz, max damping),
+# as its device table lists them.
+COMMERCIAL = {
+    "Touch": {"max_force_N": 3.3, "max_stable_stiffness_N_per_m": 400.0, "max_damping_N_s_per_m": 4.0},
+    "PHANToM Desktop": {"max_force_N": 7.9, "max_stable_stiffness_N_per_m": 1000.0, "max_damping_N_s_per_m": 5.0},
+    "Falcon": {"max_force_N": 8.0, "max_stable_stiffness_N_per_m": 3000.0, "max_damping_N_s_per_m": 20.0},
+    "omega.3": {"max_force_N": 12.0, "max_stable_stiffness_N_per_m": 5000.0, "max_damping_N_s_per_m": 30.0},
+    "delta.3": {"max_force_N": 20.0, "max_stable_stiffness_N_per_m": 5000.0, "max_damping_N_s_per_m": 30.0},
+}
+
+
+def _directions(count: int = 400) -> np.ndarray:
+    """count unit vectors spread evenly over the sphere (a Fibonacci lattice)."""
+    k = np.arange(count) + 0.5
+    polar, azimuth = np.arccos(1 - 2 * k / count), math.pi * (1 + 5**0.5) * k
+    return np.column_stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth), np.cos(polar)])
+
+
+def _start(device):
+    _, scenario = load_scenario(device.hold_scenario)
+    params = device.load_parameters(scenario.parameters or None)
+    model = device.make_model(params)
+    start = device.initial_configuration(params, initial_q=scenario.initial_q,
+                                         initial_position=scenario.initial_position)
+    return scenario, params, model, start
+
+
+def max_continuous_force(device_name: str) -> float:
+    """N: the isotropic force limit at the hold scenario's start (module docstring)."""
+    device = get_device(device_name)
+    scenario, params, model, start = _start(device)
+    T = np.asarray(device.force_map(model, device.motor_angles_at(params, start)), dtype=float)
+    K, G = device.motor_constants(params)
+    limit = scenario.controller.max_current * np.asarray(K) * np.asarray(G)  # N*m per motor
+    torque_per_newton = np.abs(_directions() @ T.T)  # (directions, motors)
+    with np.errstate(divide="ignore"):
+        return float(np.min(np.min(limit / torque_per_newton, axis=1)))
+
+
+def workspace_radius(device_name: str, largest: float = 0.5, steps: int = 30) -> float:
+    """m: the largest radius about the start whose sphere's points (over a lattice of directions) all reach."""
+    device = get_device(device_name)
+    _, params, model, start = _start(device)
+    centre = device.handle_position_at(model, start)
+    low, high = 0.0, largest
+    directions = _directions(200)
+    for _ in range(steps):
+        radius = 0.5 * (low + high)
+        if all(device.configuration_at(params, centre + radius * u) is not None for u in directions):
+            low = radius
+        else:
+            high = radius
+    return low
+
+
+def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, progress=None) -> dict:
+    """The device's datasheet (module docstring) and CHAI3D's devices beside it."""
+    settings = settings or z_width.ZWidthSettings()
+    device = get_device(device_name)
+    if progress:
+        progress(f"datasheet {device.name}: force and workspace ...")
+    force, radius = max_continuous_force(device.name), workspace_radius(device.name)
+    if progress:
+        progress("datasheet: the stiffest stable wall and the largest stable damper (wall contacts) ...")
+    stiffness = z_width.max_stable_stiffness(device.name, settings)
+    softest = settings.stiffness_N_per_m[0]
+    dampers = dataclasses.replace(settings, stiffness_N_per_m=[softest])
+    damping = _max_stable_damping(device.name, dampers, [1.0, 4.0, 16.0, 64.0])
+    return {
+        "device": device.name,
+        "max_continuous_force_N": force,
+        "max_stable_stiffness_N_per_m": stiffness,
+        "max_damping_N_s_per_m": damping,
+        "workspace_radius_m": radius,
+        "conditions": {"control_period_s": 1e-3, "wall_damping_N_s_per_m": 0.0,
+                       "hand": {"stiffness_N_per_m": settings.hand_stiffness,
+                                "damping_N_s_per_m": settings.hand_damping, "preload_N": settings.preload_N},
+                       "damping_on_wall_N_per_m": softest},
+        "commercial": COMMERCIAL,
+    }
+
+
+def _max_stable_damping(device_name: str, settings: z_width.ZWidthSettings, dampings: list[float]) -> float:
+    """N*s/m: the largest of `dampings` stable on the wall settings.stiffness_N_per_m[0] with all smaller ones."""
+    template = z_width.ContactCase(device_name, settings.stiffness_N_per_m[0], 0.0, settings.duration_s,
+                                   settings.preload_N, settings.hand_stiffness, settings.hand_damping)
+    cases = [dataclasses.replace(template, damping=b) for b in dampings]
+    best = 0.0
+    for b, cell in zip(dampings, z_width._map(z_width.run_contact, cases, settings.workers)):
+        if not cell["stable"]:
+            break
+        best = b
+    return best
+
+
+def format_datasheet(sheet: dict) -> str:
+    """The datasheet as a table beside CHAI3D's devices."""
+    rows = [(f"hapticsim {sheet['device']}", sheet["max_continuous_force_N"], sheet["max_stable_stiffness_N_per_m"],
+             sheet["max_damping_N_s_per_m"])]
+    rows += [(name, d["max_force_N"], d["max_stable_stiffness_N_per_m"], d["max_damping_N_s_per_m"])
+             for name, d in sheet["commercial"].items()]
+    lines = [f"{'device':<22}{'force (N)':>10}{'K (N/m)':>10}{'B (N*s/m)':>11}"]
+    lines += [f"{name:<22}{f:>10.1f}{k:>10.0f}{b:>11.1f}" for name, f, k, b in rows]
+    lines.append(f"workspace radius: {sheet['workspace_radius_m'] * 100:.1f} cm about the start")
+    return "\n".join(lines)

@@ -1,0 +1,74 @@
+"""The Z-width experiment: the contact classification, the damping at the handle, walls either side of the
+passivity bound, and the command line."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from cli import run_cli
+
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.studies.evaluation.z_width import (
+    ContactCase,
+    contact_case_result,
+    handle_damping,
+    passivity_bound,
+    run_contact,
+)
+from hapticsim.systems.compensation.friction import FrictionParameters
+
+
+def _contact(rate, lag):
+    """A 20 Hz contact swinging about its rest point with envelope exp(rate t), and the wall's force
+    K d sampled `lag` periods late (a late spring gives energy back, an early one takes it)."""
+    T, K, wall = 1e-3, 1000.0, 0.002
+    t = np.arange(0.0, 1.2, T)
+    z = -0.001 + 0.0005 * np.exp(rate * t) * np.sin(2 * np.pi * 20 * t)  # the rest penetration is 3 mm
+    penetration = wall - z
+    force = K * np.roll(penetration, lag)
+    force[:max(lag, 0)] = force[max(lag, 0)]
+    return contact_case_result(t, z, force, K, wall - z[0])
+
+
+def test_a_growing_contact_fed_by_a_late_wall_is_unstable_and_a_decaying_one_stable():
+    growing = _contact(0.8, 1)
+    assert not growing["stable"] and growing["growth"] == pytest.approx(math.exp(0.8 * 0.4), rel=0.05)
+    assert growing["energy_generated_J"] > 0
+    decaying = _contact(-0.8, 1)
+    assert decaying["stable"] and decaying["growth"] == pytest.approx(math.exp(-0.8 * 0.4), rel=0.05)
+    # An early wall dissipates: the growth comes from elsewhere, not from the wall.
+    assert _contact(0.8, -1)["energy_generated_J"] < 0 and _contact(0.8, -1)["stable"]
+
+
+def test_handle_damping_is_the_joint_friction_through_the_inverse_jacobian():
+    device = get_device("five-link")
+    params = device.load_parameters(None)
+    model = device.make_model(params)
+    J = model.jacobian(np.array([0.0, 0.6, -0.2]))  # five-link-hold's start
+    friction = FrictionParameters(coulomb=[0.0] * 3, viscous=[0.1, 0.2, 0.3], stribeck=[0.0] * 3)
+    J_inv = np.linalg.inv(J)  # joint rates per handle velocity
+    expected = (J_inv.T @ np.diag([0.1, 0.2, 0.3]) @ J_inv)[2, 2]
+    assert handle_damping("five-link", friction) == pytest.approx(expected, rel=1e-9)
+    assert passivity_bound(0.5, 1e-3) == pytest.approx(1000.0) and passivity_bound(0.5, 1e-3, 0.7) == 0.0
+
+
+def test_walls_either_side_of_the_passivity_bound():
+    """Viscous friction only, fine encoders, a grasp without damping: a wall at a fifth of Colgate and Brown's
+    bound 2 b / T is stable, one at five times it unstable."""
+    friction = FrictionParameters(coulomb=[0.0] * 3, viscous=[0.1] * 3, stribeck=[0.0] * 3)
+    b = handle_damping("five-link", friction)
+    bound = passivity_bound(b, 1e-3)
+    case = ContactCase("five-link", bound / 5, 0.0, 0.8, 3.0, 3000.0, 0.0, friction=friction,
+                       encoder_counts_per_revolution=400_000, current_loop_bandwidth_hz=50_000.0)
+    assert run_contact(case)["stable"]
+    assert not run_contact(dataclasses.replace(case, stiffness=5 * bound))["stable"]
+
+
+def test_z_width_command_needs_a_device_and_refuses_the_delta_options():
+    result = run_cli("experiment", "z-width")
+    assert result.returncode == 2 and "needs a device" in result.stderr
+    result = run_cli("experiment", "z-width", "delta", "--grid", "g.npz")
+    assert result.returncode == 2 and "--grid" in result.stderr
+    result = run_cli("experiment", "parasitic-force", "delta")
+    assert result.returncode == 2 and "takes no device" in result.stderr
