@@ -67,7 +67,8 @@ def cmd_experiment(args) -> int:
         raise ValueError(f"experiment {args.name} takes no device (it is the paper's); only z-width does")
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
-    refuse_given(args, ["grid", "workers", "dask"], "the delta experiments (--workers: and z-width)")
+    refuse_given(args, ["grid", "dask"], "the delta experiments")
+    refuse_given(args, ["workers"], "the delta experiments and z-width")
     out = args.out or "out/parasitic-force"
     check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()

@@ -53,16 +53,16 @@ def test_handle_damping_is_the_joint_friction_through_the_inverse_jacobian():
     assert passivity_bound(0.5, 1e-3) == pytest.approx(1000.0) and passivity_bound(0.5, 1e-3, 0.7) == 0.0
 
 
-def test_walls_either_side_of_the_passivity_bound():
-    """Viscous friction only, fine encoders, a grasp without damping: a wall at a fifth of Colgate and Brown's
-    bound 2 b / T is stable, one at five times it unstable."""
+def test_the_boundary_at_b_0_lies_within_20_percent_of_the_passivity_bound():
+    """Viscous friction only, fine encoders, a 50 kHz current loop and an undamped grasp (no filter in the loop
+    at B = 0): a wall at 0.8 times Colgate and Brown's bound 2 b / T is stable, one at 1.2 times it unstable."""
     friction = FrictionParameters(coulomb=[0.0] * 3, viscous=[0.1] * 3, stribeck=[0.0] * 3)
     b = handle_damping("five-link", friction)
     bound = passivity_bound(b, 1e-3)
-    case = ContactCase("five-link", bound / 5, 0.0, 0.8, 3.0, 3000.0, 0.0, friction=friction,
+    case = ContactCase("five-link", 0.8 * bound, 0.0, 1.2, 3.0, 3000.0, 0.0, friction=friction,
                        encoder_counts_per_revolution=400_000, current_loop_bandwidth_hz=50_000.0)
     assert run_contact(case)["stable"]
-    assert not run_contact(dataclasses.replace(case, stiffness=5 * bound))["stable"]
+    assert not run_contact(dataclasses.replace(case, stiffness=1.2 * bound))["stable"]
 
 
 def test_z_width_command_needs_a_device_and_refuses_the_delta_options():

@@ -1,0 +1,37 @@
+"""The datasheet's force and workspace figures, and its command's table."""
+
+import numpy as np
+import pytest
+from cli import run_cli
+
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.studies.evaluation.datasheet import COMMERCIAL, format_datasheet, max_continuous_force
+
+
+@pytest.mark.parametrize("name", ["five-link", "delta"])
+def test_the_continuous_force_is_displayable_in_every_direction_and_no_more(name):
+    """At the force found, no direction needs more than a motor's max_current, to the direction lattice's
+    resolution (random directions, not the lattice's); and some direction needs all of one."""
+    device = get_device(name)
+    _, scenario = load_scenario(device.hold_scenario)
+    params = device.load_parameters(None)
+    model = device.make_model(params)
+    start = device.initial_configuration(params, initial_q=scenario.initial_q, initial_position=scenario.initial_position)
+    T = device.force_map(model, device.motor_angles_at(params, start))
+    K, G = device.motor_constants(params)
+    force = max_continuous_force(name)
+    u = np.random.default_rng(0).normal(size=(5000, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    current = np.abs(force * u @ np.asarray(T).T) / (np.asarray(K) * np.asarray(G))  # A per motor
+    assert current.max() <= scenario.controller.max_current * 1.02
+    assert current.max() >= scenario.controller.max_current * 0.95
+
+
+def test_the_table_shows_the_device_beside_chai3d():
+    sheet = {"device": "delta", "max_continuous_force_N": 7.1, "max_stable_stiffness_N_per_m": 2500.0,
+             "max_damping_N_s_per_m": 16.0, "workspace_radius_m": 0.1, "commercial": COMMERCIAL}
+    text = format_datasheet(sheet)
+    assert "hapticsim delta" in text and "omega.3" in text and "5000" in text and "10.0 cm" in text
+    result = run_cli("datasheet", "delta", "--workers", "0")
+    assert result.returncode == 2 and "--workers must be at least 1" in result.stderr
