@@ -12,15 +12,13 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import InitializeParams, Simulator
-from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     Multiplexer,
-    TrajectorySource,
     ZeroOrderHold,
 )
-from pydrake.trajectories import PiecewisePolynomial
 
 from hapticsim.diagrams.control.force_controller import (
     DESIRED_FORCE,
@@ -31,6 +29,7 @@ from hapticsim.diagrams.control.force_controller import (
 )
 from hapticsim.diagrams.devices import Device, DeviceMechanism, get_device
 from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.diagrams.simulation.force_source import force_source
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
@@ -91,43 +90,6 @@ class SimulationInterrupted(KeyboardInterrupt):
         self.log = log
 
 
-class _SineForce(LeafSystem):
-    """force * sin(2 pi f (t - start)) from start on, zero before (N, 3); a function of time alone."""
-
-    def __init__(self, force, frequency_hz, start):
-        super().__init__()
-        self._force, self._w, self._start = np.asarray(force, dtype=float), 2 * np.pi * frequency_hz, start
-        self.DeclareVectorOutputPort("force", 3, self._calc, prerequisites_of_calc={self.time_ticket()})
-
-    def _calc(self, context, output):
-        t = context.get_time() - self._start
-        output.SetFromVector(self._force * np.sin(self._w * t) if t >= 0 else np.zeros(3))
-
-
-def _desired_force_source(scenario: Scenario):
-    force = np.asarray(scenario.desired_force, dtype=float)
-    if scenario.desired_force_frequency_hz > 0:
-        return _SineForce(force, scenario.desired_force_frequency_hz, scenario.desired_force_start)
-    if scenario.desired_force_start <= 0:
-        return ConstantVectorSource(force)
-    # Zero until desired_force_start, then the force. A zero-order hold keeps each segment's first
-    # sample and holds the last segment beyond its end, so the force needs a segment of its own.
-    start = scenario.desired_force_start
-    samples = np.column_stack([np.zeros(3), force, force])
-    return TrajectorySource(PiecewisePolynomial.ZeroOrderHold([0.0, start, start + 1.0], samples))
-
-
-def _force_source(builder, scenario: Scenario, station: Station, device: Device, model, initial):
-    """The desired force's output port and the signals it adds to the log: the scenario's environment,
-    rendered from the encoder angles, or its constant or sinusoidal force."""
-    if scenario.environment is None:
-        return builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario)).get_output_port(), {}
-    return scenario.environment.build(
-        builder, station.diagram.GetOutputPort(ENCODER_ANGLE), device.handle_position_function(model),
-        num_motors=device.num_motors, period=scenario.controller.period,
-        cutoff_hz=scenario.controller.derivative_cutoff_hz, origin=device.handle_position_at(model, initial))
-
-
 def _connect_current(builder, scenario: Scenario, controller, station: Station, num_motors: int) -> None:
     """Controller to station. A plant that steps several times per control period gets the current held
     over the period (a ZeroOrderHold, as a real controller's DAC holds it), so that it sees one command per
@@ -184,7 +146,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
-    source, rendered = _force_source(builder, scenario, station, device, model, initial)
+    source, rendered = force_source(builder, scenario, station, device, model, initial)
     _connect_current(builder, scenario, controller, station, device.num_motors)
     commanded = _connect_commands(builder, station.diagram, controller, source, tap)
 
