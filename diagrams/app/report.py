@@ -11,6 +11,7 @@ import html
 from pathlib import Path
 
 from hapticsim.diagrams.app.progress import Progress
+from hapticsim.diagrams.app.report_rendering import rendering_section
 from hapticsim.diagrams.common.files import write_atomically, write_json
 from hapticsim.diagrams.common.reference import DELTA, DELTA_TITLE, FIVE_LINK, FIVE_LINK_TITLE
 from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
@@ -261,6 +262,7 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
                  delta_active_rows(study_delta, study_five_link, gravity, display), DELTA_ACTIVE_NOTES,
                  {caption: str(Path(path).relative_to(out)) for caption, path in active_figures.items()}),
     ]
+    sections.append(rendering_section(out, progress))
     write_json(out / "report.json", {"evaluation": evaluation, "parasitic_force": parasitic,
                                      "delta_passive": optimization,
                                      "grid_study": {"delta": study_delta, "five-link": study_five_link},

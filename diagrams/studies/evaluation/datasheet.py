@@ -15,7 +15,8 @@ import math
 import numpy as np
 
 from hapticsim.diagrams.devices import get_device
-from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.scenarios.scenario import ForceClamp, Wall, load_scenario
+from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.evaluation import z_width
 
 # CHAI3D's figures for the devices it supports (max force, max stable stiffness at 1 kHz, max damping),
@@ -123,3 +124,19 @@ def format_datasheet(sheet: dict) -> str:
     lines += [f"{name:<22}{f:>10.1f}{k:>10.0f}{b:>11.1f}" for name, f, k, b in rows]
     lines.append(f"workspace radius: {sheet['workspace_radius_m'] * 100:.1f} cm about the start")
     return "\n".join(lines)
+
+
+def wall_at_rest(device_name: str, stiffness: float = 300.0, depth: float = 0.01, duration: float = 0.6) -> dict:
+    """The handle clamped (ForceClamp) `depth` inside a wall (normal +z): K times the penetration (from the true
+    handle position) beside what the clamp reads, averaged over the last third of the run, gravity compensated."""
+    device = get_device(device_name)
+    name, scenario = load_scenario(device.hold_scenario)
+    wall = Wall(point=[0.0, 0.0, depth], normal=[0.0, 0.0, 1.0], stiffness=stiffness)
+    scenario = dataclasses.replace(scenario, duration=duration, environment=wall, test_bed=ForceClamp())
+    log = simulate(name, scenario.validate(name))
+    z = log.signals["handle_position"][:, 2]
+    rest = log.time >= 2 * duration / 3
+    penetration = float(np.mean(z[0] + depth - z[rest]))
+    measured = float(np.mean(log.signals["sensor_force"][rest, 2]))
+    return {"stiffness_N_per_m": stiffness, "penetration_m": penetration, "k_times_penetration_N": stiffness * penetration,
+            "clamp_force_N": measured, "relative_error": measured / (stiffness * penetration) - 1}

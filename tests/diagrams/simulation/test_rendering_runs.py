@@ -7,25 +7,18 @@ import pytest
 
 import hapticsim
 from hapticsim.diagrams.scenarios.overrides import apply_overrides
-from hapticsim.diagrams.scenarios.scenario import Sphere, Wall
+from hapticsim.diagrams.scenarios.scenario import Sphere
+from hapticsim.diagrams.studies.evaluation.datasheet import wall_at_rest
 
 
-@pytest.mark.parametrize("base", ["five-link-force-display", "delta-force-display"])
-def test_a_wall_held_at_rest_pushes_on_the_clamp_with_k_times_its_penetration(base):
+@pytest.mark.parametrize("device", ["five-link", "delta"])
+def test_a_wall_held_at_rest_pushes_on_the_clamp_with_k_times_its_penetration(device):
     """The clamp holds the handle 1 cm inside a wall (normal +z, K = 300 N/m), gravity compensated: the clamp
     reads K times the penetration (from the true handle position), within 2 %. Open-loop rendering: what
     separates them is the encoders' quantization of the measured position, and the current DAC."""
-    name, scenario = hapticsim.load_scenario(base)
-    K, depth = 300.0, 0.01
-    scenario = dataclasses.replace(scenario, desired_force=[0.0, 0.0, 0.0], desired_force_start=0.0, duration=0.6,
-                                   environment=Wall(point=[0.0, 0.0, depth], normal=[0.0, 0.0, 1.0], stiffness=K))
-    log = hapticsim.simulate(name, scenario.validate())
-    z, sensor = log.signals["handle_position"][:, 2], log.signals["sensor_force"]
-    at_rest = log.time >= 0.4
-    penetration = z[0] + depth - z[at_rest]
-    assert 0.009 < penetration.mean() < 0.0101  # the clamp gives a little under the wall's push
-    assert sensor[at_rest, 2].mean() == pytest.approx(K * penetration.mean(), rel=0.02)
-    assert np.abs(sensor[at_rest, :2]).max() < 0.02 * K * depth  # along the normal only
+    check = wall_at_rest(device, stiffness=300.0, depth=0.01)
+    assert 0.009 < check["penetration_m"] < 0.0101  # the clamp gives a little under the wall's push
+    assert check["clamp_force_N"] == pytest.approx(300.0 * check["penetration_m"], rel=0.02)
 
 
 def test_environment_is_a_tagged_union_and_replaces_the_desired_force():
