@@ -36,14 +36,18 @@ from hapticsim.systems.compensation.friction import FrictionParameters
 # m, a second difference below this has died out: a 1e-5 m swing (a third of an encoder count at the
 # handle) at 20 Hz, times (2 pi 20 Hz 1 ms)^2
 CURVATURE_FLOOR_M = 1e-5 * (2 * math.pi * 20 * 1e-3) ** 2
+# An oscillation that grows is unstable when the wall generated more than this fraction of the initial swing's
+# spring energy over the last two thirds of the run (contact_case_result).
+ENERGY_FRACTION = 0.05
 
 
 @dataclass
 class ZWidthSettings:
     """The sweep: walls (K, B), the contact and the hand, the cutoff sweep and the passivity controller."""
 
+    # N/m, up to three times the bound 2 b / T of a grasp's 5 N*s/m (about 10 000 N/m)
     stiffness_N_per_m: list[float] = field(default_factory=lambda: [250.0, 500.0, 1000.0, 2000.0, 4000.0, 8000.0,
-                                                                      16000.0])
+                                                                      16000.0, 32000.0])
     damping_N_s_per_m: list[float] = field(default_factory=lambda: [0.0, 2.0, 4.0])
     duration_s: float = 1.2  # s, each contact
     preload_N: float = 3.0  # N, the hand's push into the wall
@@ -57,7 +61,7 @@ class ZWidthSettings:
 
     @classmethod
     def quick(cls) -> "ZWidthSettings":
-        return cls(stiffness_N_per_m=[500.0, 2000.0, 8000.0], damping_N_s_per_m=[0.0, 2.0], duration_s=0.8,
+        return cls(stiffness_N_per_m=[1000.0, 4000.0, 16000.0], damping_N_s_per_m=[0.0, 2.0], duration_s=0.8,
                    refine_steps=2, cutoffs_hz=[10.0, 100.0])
 
 
@@ -113,8 +117,9 @@ def contact_case_result(time, handle_z, force_z, stiffness, wall_offset) -> dict
     Windows: the middle and the last third of the run. Penetration d = wall - z. growth: the last window's
     peak-to-peak over the middle one's. energy_generated_J: the wall's work on the handle over both windows,
     sum F dz, plus the change of its spring's energy K d^2 / 2 (zero for an ideal spring, negative for a
-    damper, positive when sampling makes the wall active). Unstable: growth > 1 with energy generated (and
-    the swing above AMPLITUDE_FLOOR_M), or the handle leaving the wall in the last window.
+    damper, positive when sampling makes the wall active). Unstable: growth > 1 with energy generated above
+    ENERGY_FRACTION of the first third's swing's spring energy (and the swing above CURVATURE_FLOOR_M), or the
+    handle leaving the wall in the last window.
     """
     penetration = handle_z[0] + wall_offset - handle_z
     n = len(time)
@@ -129,7 +134,11 @@ def contact_case_result(time, handle_z, force_z, stiffness, wall_offset) -> dict
     spring = 0.5 * stiffness * np.maximum(penetration[span], 0.0) ** 2
     energy = work + float(spring[-1] - spring[0])
     left = bool(penetration[last].min() < 0)
-    unstable = left or (growth > 1.0 and energy > 0 and a2 > CURVATURE_FLOOR_M)
+    # The scale: the spring energy of the first third's swing; quantization and Coulomb friction leave a
+    # chatter that grows and feeds on a few microjoules, a sampled wall's instability on a good part of it.
+    first = penetration[: n // 3]
+    scale = 0.5 * stiffness * (0.5 * float(np.ptp(first))) ** 2
+    unstable = left or (growth > 1.0 and energy > ENERGY_FRACTION * scale and a2 > CURVATURE_FLOOR_M)
     return {"stable": not unstable, "growth": growth, "energy_generated_J": energy,
             "swing_m": float(np.ptp(penetration[last])), "left_wall": left}
 
@@ -265,7 +274,8 @@ def run_z_width(device_name: str, settings: ZWidthSettings | None = None, *, out
         "handle_damping_N_s_per_m": {"device": b_device, "hand": settings.hand_damping, "total": b},
         "control_period_s": period,
         "passivity_bound_N_per_m": passivity_bound(b, period),
-        "measured_over_bound": refined / passivity_bound(b, period) if b > 0 else None,
+        # None where the grid never turned unstable: its largest K is then no boundary
+        "measured_over_bound": refined / passivity_bound(b, period) if b > 0 and next_k is not None else None,
         "with_passivity_controller": {"max_stable_stiffness_N_per_m": with_pc},
         "cutoff_sweep": {"damping_N_s_per_m": settings.cutoff_damping, "cutoff_hz": list(settings.cutoffs_hz),
                          "max_stable_stiffness_N_per_m": others},
