@@ -6,6 +6,7 @@
     max_stable_stiffness_N_per_m the stiffest wall displayed stably at 1 kHz, B = 0, an operator's hand
                                 pressing on the handle (z_width.max_stable_stiffness)
     max_damping_N_s_per_m       the largest wall damper stable on the softest wall of the sweep
+    at_least                    the figures that reached their sweep's largest value (lower bounds)
     workspace_radius_m          the largest sphere about the start that the handle reaches everywhere
 """
 
@@ -86,14 +87,20 @@ def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, 
     stiffness = z_width.max_stable_stiffness(device.name, settings)
     softest = settings.stiffness_N_per_m[0]
     dampers = dataclasses.replace(settings, stiffness_N_per_m=[softest])
-    damping = _max_stable_damping(device.name, dampers, [1.0, 4.0, 16.0, 64.0])
+    damping_steps = [1.0, 4.0, 16.0, 64.0]
+    damping = _max_stable_damping(device.name, dampers, damping_steps)
+    # A figure at its sweep's largest value was never seen unstable: it is a lower bound.
+    edge = [key for key, value, top in (("max_stable_stiffness_N_per_m", stiffness, settings.stiffness_N_per_m[-1]),
+                                        ("max_damping_N_s_per_m", damping, damping_steps[-1])) if value >= top]
     return {
         "device": device.name,
         "max_continuous_force_N": force,
         "max_stable_stiffness_N_per_m": stiffness,
         "max_damping_N_s_per_m": damping,
         "workspace_radius_m": radius,
-        "conditions": {"control_period_s": 1e-3, "wall_damping_N_s_per_m": 0.0,
+        "at_least": edge,
+        "conditions": {"control_period_s": load_scenario(device.hold_scenario)[1].controller.period,
+                       "wall_damping_N_s_per_m": 0.0,
                        "hand": {"stiffness_N_per_m": settings.hand_stiffness,
                                 "damping_N_s_per_m": settings.hand_damping, "preload_N": settings.preload_N},
                        "damping_on_wall_N_per_m": softest},
@@ -122,6 +129,8 @@ def format_datasheet(sheet: dict) -> str:
              for name, d in sheet["commercial"].items()]
     lines = [f"{'device':<22}{'force (N)':>10}{'K (N/m)':>10}{'B (N*s/m)':>11}"]
     lines += [f"{name:<22}{f:>10.1f}{k:>10.0f}{b:>11.1f}" for name, f, k, b in rows]
+    if sheet.get("at_least"):
+        lines.append(f"at least (never unstable in the sweep): {', '.join(sheet['at_least'])}")
     lines.append(f"workspace radius: {sheet['workspace_radius_m'] * 100:.1f} cm about the start")
     return "\n".join(lines)
 

@@ -62,3 +62,10 @@ def test_builtin_walls_are_felt(name):
     assert not force[:, :2].any()
     assert (force[:, 2] > 0).any()
     assert z.min() > wall_z - 0.02  # the wall holds the handle up
+
+
+def test_the_plant_may_step_a_whole_number_of_times_per_control_period():
+    _, scenario = hapticsim.load_scenario("five-link-hold")
+    assert apply_overrides(scenario, ["backend.time_step=2.5e-4"]).backend.time_step == 2.5e-4
+    with pytest.raises(ValueError, match="whole fraction"):
+        apply_overrides(scenario, ["backend.time_step=7e-4"])
