@@ -5,22 +5,25 @@ import math
 from pydrake.systems.framework import LeafSystem
 
 
-def passivity_step(energy, force, displacement, period, max_damping):
-    """One period of the observer and controller: (force out (3, N), energy after (J), damping alpha (N*s/m)).
+def passivity_step(energy, last_force, displacement, force, period, max_damping):
+    """One period of the observer and controller: (force out (3, N), energy observed (J), damping alpha (N*s/m)).
 
-    energy: what the environment has absorbed so far (J): the sum of -F . dp, F the force on the operator.
-    force: the environment's force now; displacement: the handle's motion over the last period (m), so
-    v = displacement / period. If energy - F . v T < 0 the environment would have generated energy: the
-    controller adds the damper alpha = -(energy - F . v T) / (T |v|^2) (at most max_damping), F - alpha v,
-    whose dissipation alpha |v|^2 T is credited back to the energy.
+    energy: what the environment has absorbed up to the last period (J); last_force: the force put out then,
+    held over the period since; displacement: the handle's motion over that period (m). The observer adds
+    the work the held force did, -last_force . displacement (the energy a zero-order hold really exchanged,
+    not the present force times the present velocity, which would credit a late spring with the energy it
+    is about to give back). If the sum is negative the environment has generated energy: the controller
+    adds the damper alpha = -energy / (T |v|^2) (v = displacement / T, alpha at most max_damping) to this
+    period's force, F - alpha v, and the next period's observation counts what it dissipated.
     """
+    observed = energy - (last_force[0] * displacement[0] + last_force[1] * displacement[1]
+                         + last_force[2] * displacement[2])
     v = [d / period for d in displacement]
     vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-    observed = energy - period * (force[0] * v[0] + force[1] * v[1] + force[2] * v[2])
     if observed >= 0.0 or vv == 0.0:
         return list(force), observed, 0.0
     alpha = min(-observed / (period * vv), max_damping)
-    return [force[i] - alpha * v[i] for i in range(3)], observed + alpha * vv * period, alpha
+    return [force[i] - alpha * v[i] for i in range(3)], observed, alpha
 
 
 class PassivityController(LeafSystem):
@@ -39,7 +42,7 @@ class PassivityController(LeafSystem):
 
     force (3, N): the environment's; handle_position (3, m). desired_force (3, N): force, with the
     passivity controller's variable damper when the observer's energy turns negative (passivity_step).
-    observed_energy (1, J): the energy the environment has absorbed, after the controller; passivity_damping
+    observed_energy (1, J): the energy the environment (with the controller) has absorbed; passivity_damping
     (1, N*s/m): alpha this period. The observer uses the displacement over the last period and the force of
     this one, as Hannaford and Ryu's one-port observer does; it does not know of the amplifier's period of
     lag behind the command, so it underestimates the energy a delayed wall generates.
@@ -58,7 +61,7 @@ class PassivityController(LeafSystem):
         self._period, self._max = float(period), float(max_damping)
         self._force = self.DeclareVectorInputPort("force", 3)
         self._position = self.DeclareVectorInputPort("handle_position", 3)
-        self._state = self.DeclareDiscreteState(4)  # energy (1), last position (3)
+        self._state = self.DeclareDiscreteState(7)  # energy (1), last position (3), last force out (3)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         depends = {self.all_input_ports_ticket(), self.xd_ticket()}
@@ -73,11 +76,12 @@ class PassivityController(LeafSystem):
         x = context.get_discrete_state(self._state).get_value().tolist()
         p = self._position.Eval(context).tolist()
         displacement = [p[i] - x[1 + i] for i in range(3)]
-        return passivity_step(x[0], self._force.Eval(context).tolist(), displacement, self._period, self._max)
+        return passivity_step(x[0], x[4:], displacement, self._force.Eval(context).tolist(), self._period, self._max)
 
     def _initialize(self, context, state):
-        state.get_mutable_vector(self._state).SetFromVector([0.0, *self._position.Eval(context).tolist()])
+        state.get_mutable_vector(self._state).SetFromVector([0.0, *self._position.Eval(context).tolist(), 0.0, 0.0,
+                                                              0.0])
 
     def _update(self, context, state):
-        _, energy, _ = self._now(context)
-        state.get_mutable_vector(self._state).SetFromVector([energy, *self._position.Eval(context).tolist()])
+        force, energy, _ = self._now(context)
+        state.get_mutable_vector(self._state).SetFromVector([energy, *self._position.Eval(context).tolist(), *force])

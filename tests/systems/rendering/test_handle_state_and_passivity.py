@@ -51,27 +51,28 @@ def test_a_reading_the_kinematics_refuses_holds_the_last_position():
     np.testing.assert_allclose(v, 0.0, atol=1e-12)
 
 
-def test_passivity_step_passes_a_passive_force_and_takes_back_generated_energy():
+def test_passivity_step_counts_the_held_force_and_damps_a_deficit():
     T = 1e-3
-    # Energy in store: the force passes unchanged and the store falls by F . v T.
-    force, energy, alpha = passivity_step(1e-3, [2.0, 0.0, 0.0], [1e-4, 0.0, 0.0], T, math.inf)
-    assert force == [2.0, 0.0, 0.0] and alpha == 0.0
-    assert energy == pytest.approx(1e-3 - 2.0 * 0.1 * T)
-    # The store would turn negative: the damper dissipates exactly the deficit, the store ends at zero.
-    force, energy, alpha = passivity_step(1e-5, [2.0, 0.0, 0.0], [1e-4, 0.0, 0.0], T, math.inf)
-    deficit = 1e-5 - 2.0 * 0.1 * T
+    # Energy in store: the new force passes unchanged; the store falls by the held force's work, F . dp.
+    force, energy, alpha = passivity_step(1e-3, [2.0, 0.0, 0.0], [1e-4, 0.0, 0.0], [3.0, 0.0, 0.0], T, math.inf)
+    assert force == [3.0, 0.0, 0.0] and alpha == 0.0
+    assert energy == pytest.approx(1e-3 - 2.0 * 1e-4)
+    # The store is negative: the damper that would dissipate the deficit over a period at this speed.
+    force, energy, alpha = passivity_step(1e-4, [2.0, 0.0, 0.0], [1e-4, 0.0, 0.0], [3.0, 0.0, 0.0], T, math.inf)
+    deficit = 1e-4 - 2.0 * 1e-4
+    assert energy == pytest.approx(deficit)
     assert alpha == pytest.approx(-deficit / (T * 0.1**2))
-    assert force[0] == pytest.approx(2.0 - alpha * 0.1)
-    assert energy == pytest.approx(0.0, abs=1e-18)
-    # A ceiling on the damper leaves the rest of the deficit in the store.
-    _, energy, alpha = passivity_step(1e-5, [2.0, 0.0, 0.0], [1e-4, 0.0, 0.0], T, 1.0)
-    assert alpha == 1.0 and energy == pytest.approx(deficit + 1.0 * 0.1**2 * T)
+    assert force[0] == pytest.approx(3.0 - alpha * 0.1)
+    assert alpha * 0.1**2 * T == pytest.approx(-deficit)  # its dissipation over the next period
+    # A ceiling on the damper.
+    assert passivity_step(1e-4, [2.0, 0.0, 0.0], [1e-4, 0.0, 0.0], [3.0, 0.0, 0.0], T, 1.0)[2] == 1.0
 
 
 def test_passivity_controller_keeps_an_active_element_passive():
     """A negative damper, F = +2 v (it pushes the handle along its motion: active), driven through a
-    sinusoidal motion: alone it would hand the operator energy every period; behind the controller the
-    energy it has absorbed never falls below zero."""
+    sinusoidal motion: alone it would hand the operator the integral of 2 v^2, 0.018 J over the run; behind
+    the controller the energy it has absorbed never falls below zero by more than two periods' work of the
+    force at its largest, 2 * 2 v_max^2 T."""
     T, builder = 1e-3, DiagramBuilder()
     pc = builder.AddSystem(PassivityController(T))
     times = np.arange(0.0, 0.5, T)
@@ -84,9 +85,11 @@ def test_passivity_controller_keeps_an_active_element_passive():
     simulator = Simulator(builder.Build())
     context = pc.GetMyContextFromRoot(simulator.get_context())
     simulator.Initialize()
+    v_max = 0.01 * 2 * np.pi * 3
+    assert 2 * v_max**2 / 2 * 0.5 == pytest.approx(0.0178, rel=0.01)  # the mean of 2 v^2 times 0.5 s
     damped = 0
     for t in times[1:-1:7]:
         simulator.AdvanceTo(t)
-        assert pc.GetOutputPort("observed_energy").Eval(context)[0] >= -1e-15
+        assert pc.GetOutputPort("observed_energy").Eval(context)[0] >= -2 * 2 * v_max**2 * T
         damped += pc.GetOutputPort("passivity_damping").Eval(context)[0] > 0
     assert damped > 10  # the controller acted
