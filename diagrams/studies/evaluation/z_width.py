@@ -61,7 +61,7 @@ class ZWidthSettings:
 
     @classmethod
     def quick(cls) -> "ZWidthSettings":
-        return cls(stiffness_N_per_m=[1000.0, 4000.0, 16000.0], damping_N_s_per_m=[0.0, 2.0], duration_s=0.8,
+        return cls(stiffness_N_per_m=[1000.0, 4000.0, 16000.0], damping_N_s_per_m=[0.0, 2.0], duration_s=1.2,
                    refine_steps=2, cutoffs_hz=[10.0, 100.0])
 
 

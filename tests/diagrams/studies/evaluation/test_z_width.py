@@ -72,3 +72,14 @@ def test_z_width_command_needs_a_device_and_refuses_the_delta_options():
     assert result.returncode == 2 and "--grid" in result.stderr
     result = run_cli("experiment", "parasitic-force", "delta")
     assert result.returncode == 2 and "takes no device" in result.stderr
+
+
+def test_the_passivity_controller_steadies_a_wall_too_stiff_for_the_device():
+    """The five-link device with its built-in friction, filters and encoders and the relaxed grasp (b = 5 N*s/m
+    at the handle): a 16 000 N/m wall, over Colgate and Brown's bound of about 10 000 N/m, oscillates and grows;
+    with the passivity observer and controller between wall and controller the same contact settles."""
+    case = ContactCase("five-link", 16000.0, 0.0, 1.2, 3.0, 300.0, 5.0)
+    assert passivity_bound(handle_damping("five-link", FrictionParameters(viscous=[0.002] * 3)) + 5.0, 1e-3) < 16000
+    plain = run_contact(case)
+    assert not plain["stable"] and plain["energy_generated_J"] > 0
+    assert run_contact(dataclasses.replace(case, passivity_controller=True))["stable"]
