@@ -54,7 +54,8 @@ class EnvironmentBase:
         """Adds handle state, environment (and passivity controller); returns (desired force port, logged ports).
 
         Logged: handle_measured (3, m, the handle position from the encoders), handle_velocity (3, m/s); with
-        the passivity controller observed_energy (J) and passivity_damping (N*s/m).
+        the passivity controller observed_energy (J) and passivity_damping (N*s/m). encoder_angle is the
+        station's port: a fault injector between station and controller reaches the controller, not this.
         """
         self.validate()
         state = builder.AddNamedSystem("handle_state", HandleState(
