@@ -31,5 +31,5 @@ def plot_z_width(result: dict, out_dir) -> Path:
     ax.set_xlabel("wall stiffness K (N/m)")
     ax.set_ylabel("wall damping B (N*s/m)")
     ax.set_title(f"Z-width of the {result['device']} device (b = {b:.2f} N*s/m at the handle)")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     return save_png(fig, Path(out_dir) / f"z_width_{result['device']}.png")
