@@ -83,3 +83,16 @@ def test_the_passivity_controller_steadies_a_wall_too_stiff_for_the_device():
     plain = run_contact(case)
     assert not plain["stable"] and plain["energy_generated_J"] > 0
     assert run_contact(dataclasses.replace(case, passivity_controller=True))["stable"]
+
+
+def test_the_map_figure_is_drawn_whole(tmp_path):
+    from images import ink_on_border
+
+    from hapticsim.diagrams.studies.evaluation.z_width_figure import plot_z_width
+
+    result = {"device": "five-link", "stiffness_N_per_m": [1000.0, 4000.0, 16000.0], "damping_N_s_per_m": [0.0, 2.0],
+              "stable": [[True, True, False], [True, False, False]], "max_stable_stiffness_N_per_m": 4700.0,
+              "handle_damping_N_s_per_m": {"total": 5.0}, "control_period_s": 1e-3,
+              "with_passivity_controller": {"max_stable_stiffness_N_per_m": 12000.0}}
+    path = plot_z_width(result, tmp_path)
+    assert path.read_bytes()[:4] == b"\x89PNG" and not ink_on_border(path)
