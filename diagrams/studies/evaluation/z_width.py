@@ -276,7 +276,9 @@ def run_z_width(device_name: str, settings: ZWidthSettings | None = None, *, out
         "passivity_bound_N_per_m": passivity_bound(b, period),
         # None where the grid never turned unstable: its largest K is then no boundary
         "measured_over_bound": refined / passivity_bound(b, period) if b > 0 and next_k is not None else None,
-        "with_passivity_controller": {"max_stable_stiffness_N_per_m": with_pc},
+        # at_grid_edge: never unstable up to the sweep's stiffest wall, a lower bound
+        "with_passivity_controller": {"max_stable_stiffness_N_per_m": with_pc,
+                                      "at_grid_edge": with_pc is not None and with_pc >= settings.stiffness_N_per_m[-1]},
         "cutoff_sweep": {"damping_N_s_per_m": settings.cutoff_damping, "cutoff_hz": list(settings.cutoffs_hz),
                          "max_stable_stiffness_N_per_m": others},
         "settings": dataclasses.asdict(settings),
