@@ -12,15 +12,13 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.systems.analysis import InitializeParams, Simulator
-from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     Multiplexer,
-    TrajectorySource,
     ZeroOrderHold,
 )
-from pydrake.trajectories import PiecewisePolynomial
 
 from hapticsim.diagrams.control.force_controller import (
     DESIRED_FORCE,
@@ -31,6 +29,7 @@ from hapticsim.diagrams.control.force_controller import (
 )
 from hapticsim.diagrams.devices import Device, DeviceMechanism, get_device
 from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.diagrams.simulation.force_source import force_source
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice, settle_amplifiers
 from hapticsim.hardware.station import Station, make_station
@@ -39,6 +38,7 @@ from hapticsim.hardware.udp_driver import Driver
 from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
 
 SAMPLE_AND_HOLD = "logged_sample"  # the ZeroOrderHold every logged signal goes through
+CURRENT_HOLD = "motor_current_hold"  # the ZeroOrderHold of the current, for a plant stepping faster than the loop
 
 
 @dataclass
@@ -92,30 +92,17 @@ class SimulationInterrupted(KeyboardInterrupt):
         self.log = log
 
 
-class _SineForce(LeafSystem):
-    """force * sin(2 pi f (t - start)) from start on, zero before (N, 3); a function of time alone."""
-
-    def __init__(self, force, frequency_hz, start):
-        super().__init__()
-        self._force, self._w, self._start = np.asarray(force, dtype=float), 2 * np.pi * frequency_hz, start
-        self.DeclareVectorOutputPort("force", 3, self._calc, prerequisites_of_calc={self.time_ticket()})
-
-    def _calc(self, context, output):
-        t = context.get_time() - self._start
-        output.SetFromVector(self._force * np.sin(self._w * t) if t >= 0 else np.zeros(3))
-
-
-def _desired_force_source(scenario: Scenario):
-    force = np.asarray(scenario.desired_force, dtype=float)
-    if scenario.desired_force_frequency_hz > 0:
-        return _SineForce(force, scenario.desired_force_frequency_hz, scenario.desired_force_start)
-    if scenario.desired_force_start <= 0:
-        return ConstantVectorSource(force)
-    # Zero until desired_force_start, then the force. A zero-order hold keeps each segment's first
-    # sample and holds the last segment beyond its end, so the force needs a segment of its own.
-    start = scenario.desired_force_start
-    samples = np.column_stack([np.zeros(3), force, force])
-    return TrajectorySource(PiecewisePolynomial.ZeroOrderHold([0.0, start, start + 1.0], samples))
+def _connect_current(builder, scenario: Scenario, controller, station: Station, num_motors: int) -> None:
+    """Controller to station. A plant that steps several times per control period gets the current held
+    over the period (a ZeroOrderHold, as a real controller's DAC holds it), so that it sees one command per
+    period, however often it steps; then the plant between two samples is nearly continuous."""
+    current = controller.GetOutputPort(MOTOR_CURRENT)
+    period = scenario.controller.period
+    if isinstance(scenario.backend, SimulatedDevice) and scenario.backend.time_step < period * (1 - 1e-9):
+        hold = builder.AddNamedSystem(CURRENT_HOLD, ZeroOrderHold(period, num_motors))
+        builder.Connect(current, hold.get_input_port())
+        current = hold.get_output_port()
+    builder.Connect(current, station.diagram.GetInputPort(MOTOR_CURRENT))
 
 
 def _connect_commands(builder, station, controller, source, tap):
@@ -124,12 +111,12 @@ def _connect_commands(builder, station, controller, source, tap):
     if tap is None:
         for port in (ENCODER_ANGLE, ENCODER_SAMPLE):
             builder.Connect(station.GetOutputPort(port), controller.GetInputPort(port))
-        builder.Connect(source.get_output_port(), controller.GetInputPort(DESIRED_FORCE))
-        return source.get_output_port()
+        builder.Connect(source, controller.GetInputPort(DESIRED_FORCE))
+        return source
     builder.AddNamedSystem("tap", tap)
     for port in (ENCODER_ANGLE, ENCODER_SAMPLE):
         builder.Connect(station.GetOutputPort(port), tap.GetInputPort(port))
-    builder.Connect(source.get_output_port(), tap.GetInputPort(DESIRED_FORCE))
+    builder.Connect(source, tap.GetInputPort(DESIRED_FORCE))
     for port in (ENCODER_ANGLE, ENCODER_SAMPLE, DESIRED_FORCE, SAFETY_ENABLE, SAFETY_STOP):
         builder.Connect(tap.GetOutputPort(port), controller.GetInputPort(port))
     return tap.GetOutputPort(DESIRED_FORCE)
@@ -147,7 +134,9 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     simulated back-end also joint_angle (true, rad) and joint_torque (N*m, delivered), with a force
     clamp, a linear stage or an operator's hand sensor_force (N, the force the handle exerts on the
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
-    its start), and with an operator's hand hand_position (m, the hand's point).
+    its start), and with an operator's hand hand_position (m, the hand's point). With an environment also
+    handle_measured (m, from the encoders) and handle_velocity (m/s, the estimate it renders from), and
+    with its passivity controller observed_energy (J) and passivity_damping (N*s/m).
     """
     device, params, model, initial = _device_at_start(name, scenario)
     period = scenario.controller.period
@@ -160,8 +149,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
-    source = builder.AddNamedSystem("desired_force_source", _desired_force_source(scenario))
-    builder.Connect(controller.GetOutputPort(MOTOR_CURRENT), station.diagram.GetInputPort(MOTOR_CURRENT))
+    source, rendered = force_source(builder, scenario, station, device, model, initial)
+    _connect_current(builder, scenario, controller, station, device.num_motors)
     commanded = _connect_commands(builder, station.diagram, controller, source, tap)
 
     ports = {
@@ -175,6 +164,7 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
             ports[signal] = station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + signal)
     for signal in SAFETY_OUTPUTS:  # the supervisor's state, cause and force scale
         ports[signal] = controller.GetOutputPort(signal)
+    ports.update(rendered)
     logger, logged = _add_logger(builder, ports, period)
     if station.mechanism is not None and meshcat is not None:
         MeshcatVisualizer.AddToBuilder(
@@ -281,9 +271,13 @@ def initial_context(built: BuiltScenario):
     # Run the initialization events now (a driver's first encoder read, filters' first samples), so
     # the loggers' sample-and-holds can start from the signals' values at t = 0 rather than from zero.
     diagram.ExecuteInitializationEvents(context)
-    sample = diagram.GetSubsystemByName(SAMPLE_AND_HOLD)
-    sample_context = sample.GetMyMutableContextFromRoot(context)
-    sample.SetVectorState(sample_context, sample.get_input_port().Eval(sample_context))
+    holds = [SAMPLE_AND_HOLD] + ([CURRENT_HOLD] if diagram.HasSubsystemNamed(CURRENT_HOLD) else [])
+    for name in holds:
+        hold = diagram.GetSubsystemByName(name)
+        hold_context = hold.GetMyMutableContextFromRoot(context)
+        hold.SetVectorState(hold_context, hold.get_input_port().Eval(hold_context))
+    if mechanism is not None and len(holds) > 1:
+        settle_amplifiers(built.station.diagram, context)  # to the held current, now that it has its value
     return context
 
 
