@@ -2,6 +2,7 @@
 passivity bound, and the command line."""
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -11,10 +12,12 @@ from cli import run_cli
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.evaluation.z_width import (
     ContactCase,
+    ZWidthSettings,
     contact_case_result,
     handle_damping,
     passivity_bound,
     run_contact,
+    run_z_width,
 )
 from hapticsim.systems.compensation.friction import FrictionParameters
 
@@ -96,3 +99,32 @@ def test_the_map_figure_is_drawn_whole(tmp_path):
               "with_passivity_controller": {"max_stable_stiffness_N_per_m": 12000.0}}
     path = plot_z_width(result, tmp_path)
     assert path.read_bytes()[:4] == b"\x89PNG" and not ink_on_border(path)
+
+
+def test_a_small_sweep_is_stable_below_the_passivity_bound_and_unstable_above_it(tmp_path):
+    """`run_z_width` over two walls either side of Colgate and Brown's bound (five-link, built-in friction and
+    filters, the relaxed grasp's 5 N*s/m: 2 b / T about 10 000 N/m) and one bisection between them: the soft wall
+    stable, the stiff one unstable, the boundary between them and below the bound (filters, quantization and
+    Coulomb friction only tighten it), the JSON keys of the issue, and the map's figure."""
+    settings = ZWidthSettings(stiffness_N_per_m=[1000.0, 16000.0], damping_N_s_per_m=[0.0], refine_steps=1,
+                              cutoffs_hz=[], passivity_controller=False)
+    result = run_z_width("five-link", settings, out_dir=tmp_path)
+    b = result["handle_damping_N_s_per_m"]["total"]
+    # the hand's 5 N*s/m and the device's viscous joint friction (0.002 N*m*s/rad a joint, through links of
+    # about 0.1 m: of the order of 0.2 N*s/m at most)
+    assert settings.hand_damping < b < settings.hand_damping + 1.0
+    bound = 2 * b / result["control_period_s"]
+    assert result["passivity_bound_N_per_m"] == pytest.approx(bound) and 1000.0 < bound < 16000.0
+    assert result["stable"] == [[True, False]] and result["grid_edge"] is False
+    # one geometric bisection between 1000 and 16 000 N/m tries sqrt(1000 * 16000) = 4000 N/m
+    assert result["max_stable_stiffness_N_per_m"] in (pytest.approx(1000.0), pytest.approx(4000.0))
+    assert result["measured_over_bound"] == pytest.approx(result["max_stable_stiffness_N_per_m"] / bound)
+    assert result["measured_over_bound"] < 1.0
+    stiff = result["growth"][0][1], result["energy_generated_J"][0][1]
+    assert stiff[0] > 1.0 and stiff[1] > 0  # the unstable wall's oscillation grew, fed by the wall
+    for key in ("stiffness_N_per_m", "damping_N_s_per_m", "with_passivity_controller", "cutoff_sweep"):
+        assert key in result
+    assert result["with_passivity_controller"]["max_stable_stiffness_N_per_m"] is None  # switched off
+    assert result["cutoff_sweep"]["max_stable_stiffness_N_per_m"] == []
+    json.dumps(result)  # the --json output
+    assert open(result["figures"]["Z-width map"], "rb").read()[:4] == b"\x89PNG"
