@@ -110,6 +110,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--json", help="write the summary JSON here (default: OUT/NAME.json)")
     simulate.add_argument("--out", help="directory for the log and figure (default: out/NAME)")
     simulate.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (its URL on stderr)")
+    simulate.add_argument("--replay", metavar="FILE.html", help="record the run (the mechanism, the handle and "
+                          "the wall or sphere) as a Meshcat animation in one HTML page, playable offline")
     simulate.set_defaults(run=cmd_simulate)
 
     evaluate = commands.add_parser("evaluate", help="workspace, maximum force, bandwidth and resolution of a device")

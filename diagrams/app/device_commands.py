@@ -6,10 +6,12 @@ import sys
 from pydrake.geometry import Meshcat
 
 from hapticsim.diagrams.app.cli_support import check_outputs, load_grid_warning, refuse_given, vector_flag
+from hapticsim.diagrams.common.files import check_writable_file
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.scenarios.overrides import apply_overrides, with_backend
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.outputs import save_run
+from hapticsim.diagrams.simulation.replay import simulate_replay
 from hapticsim.diagrams.simulation.run import SimulationInterrupted, simulate
 
 
@@ -46,6 +48,10 @@ def cmd_simulate(args) -> int:
         load_grid_warning(scenario.controller.gravity_grid)  # the diagram loads it again, checked against the device
     out = args.out or f"out/{name}"
     check_outputs(out_dir=out, json_path=args.json)
+    if args.replay:
+        if args.meshcat:
+            raise ValueError("--replay records the run as fast as it goes; --meshcat shows it live: give one of them")
+        check_writable_file(args.replay, "--replay file")
     meshcat = None
     if args.meshcat:
         meshcat = Meshcat()
@@ -54,11 +60,16 @@ def cmd_simulate(args) -> int:
     duration = args.duration or scenario.duration
     print(f"simulating {name} for {duration:g} s ...", file=sys.stderr, flush=True)
     try:
-        log = simulate(name, scenario, duration=duration, meshcat=meshcat)
+        if args.replay:
+            log = simulate_replay(name, scenario, args.replay, duration=duration)
+        else:
+            log = simulate(name, scenario, duration=duration, meshcat=meshcat)
     except SimulationInterrupted as stop:
         log = stop.log
     summary = save_run(log, out, args.json)
     print(json.dumps(summary, indent=2))
+    if args.replay:
+        print(f"replay: {args.replay}", file=sys.stderr)
     if log.interrupted:
         print(f"hapticsim: interrupted at t = {summary['duration_s']:g} s; the log and summary up to then are "
               f"in {out}", file=sys.stderr)

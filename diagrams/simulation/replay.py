@@ -1,0 +1,100 @@
+"""A run recorded for a browser: `hapticsim simulate SCENARIO --replay FILE.html`.
+
+The scenario runs as fast as it goes (not in real time) with a MeshcatVisualizer on a Meshcat server that
+binds localhost on a port it picks; Meshcat records every frame the visualizer publishes (the mechanism's
+links and handle, 64 frames per simulated second by the visualizer's default), and the run's environment
+is drawn beside it: a wall as a thin grey slab whose top face is the wall's plane, a sphere as a sphere,
+a spring's anchor as a small ball, and the handle's true position as a red ball moved with the recording
+(from the log, one key frame per recorded frame). A viscous field has nothing to draw. The god-object
+proxy of a sphere is not drawn: it is the environment's state and the log does not carry it.
+
+StaticHtml() then gives one self-contained page (three.js and the recorded animation inlined), playable
+offline from the file; it is written atomically. The server stops when the Meshcat object is freed.
+"""
+
+import math
+
+import numpy as np
+from pydrake.geometry import Box, Meshcat, MeshcatParams, Rgba
+from pydrake.geometry import Sphere as SphereShape
+from pydrake.math import RigidTransform, RotationMatrix
+
+from hapticsim.diagrams.common.files import write_atomically
+from hapticsim.diagrams.scenarios.environment import Sphere, Spring, Wall
+from hapticsim.diagrams.scenarios.scenario import Scenario
+from hapticsim.diagrams.simulation.run import SimulationInterrupted, SimulationLog, advance, build_scenario
+
+FRAMES_PER_SECOND = 64.0  # the recording's frame rate: MeshcatVisualizer's default publish rate
+ROOT = "/environment"  # the Meshcat path of everything drawn beside the mechanism
+WALL_SIZE_M = (0.12, 0.12, 0.002)  # m, the slab drawn for a wall (a plane has no size)
+HANDLE_MARKER_RADIUS_M = 0.004  # m
+
+
+def local_meshcat() -> Meshcat:
+    """A Meshcat server on localhost only, on a port it picks (MeshcatParams: host "localhost", port None)."""
+    params = MeshcatParams()
+    params.host = "localhost"
+    params.port = None
+    return Meshcat(params)
+
+
+def _draw_environment(meshcat: Meshcat, environment, origin) -> None:
+    """The scenario's environment, its points offset by origin (3, m, the handle's start)."""
+    origin = np.asarray(origin, dtype=float)
+    if isinstance(environment, Wall):
+        normal = np.asarray(environment.normal, dtype=float)
+        normal = normal / np.linalg.norm(normal)
+        rotation = RotationMatrix.MakeFromOneVector(normal, 2)  # the slab's z along the normal
+        centre = origin + np.asarray(environment.point, dtype=float) - 0.5 * WALL_SIZE_M[2] * normal
+        meshcat.SetObject(f"{ROOT}/wall", Box(*WALL_SIZE_M), Rgba(0.6, 0.6, 0.65, 0.6))
+        meshcat.SetTransform(f"{ROOT}/wall", RigidTransform(rotation, centre))
+    elif isinstance(environment, Sphere):
+        meshcat.SetObject(f"{ROOT}/sphere", SphereShape(environment.radius), Rgba(0.3, 0.5, 0.9, 0.5))
+        meshcat.SetTransform(f"{ROOT}/sphere", RigidTransform(origin + np.asarray(environment.centre, dtype=float)))
+    elif isinstance(environment, Spring):
+        meshcat.SetObject(f"{ROOT}/anchor", SphereShape(0.003), Rgba(0.2, 0.7, 0.2, 1.0))
+        meshcat.SetTransform(f"{ROOT}/anchor", RigidTransform(origin + np.asarray(environment.anchor, dtype=float)))
+
+
+def _record_handle(meshcat: Meshcat, log: SimulationLog) -> None:
+    """The handle's true position as a red ball, one key frame per recorded frame."""
+    if "handle_position" not in log.signals or log.time.size == 0:
+        return
+    path = f"{ROOT}/handle"
+    meshcat.SetObject(path, SphereShape(HANDLE_MARKER_RADIUS_M), Rgba(0.9, 0.1, 0.1, 1.0))
+    positions = log.signals["handle_position"]
+    frames = int(math.floor(log.time[-1] * FRAMES_PER_SECOND)) + 1
+    for frame in range(frames):
+        t = frame / FRAMES_PER_SECOND
+        row = min(int(np.searchsorted(log.time, t)), len(log.time) - 1)
+        meshcat.SetTransform(path, RigidTransform(positions[row]), time_in_recording=t)
+
+
+def simulate_replay(name: str, scenario: Scenario, path, *, duration: float | None = None) -> SimulationLog:
+    """Runs the scenario, writes its recorded Meshcat animation to path (an .html page) and returns its log.
+
+    A run stopped by Ctrl-C still writes the replay up to where it stopped, then raises SimulationInterrupted.
+    ValueError for a scenario without a simulated mechanism (the driver stub has nothing to draw).
+    """
+    meshcat = local_meshcat()
+    built = build_scenario(name, scenario, meshcat)
+    if built.station.mechanism is None:
+        raise ValueError(f"scenario {name}: a replay needs the simulated device (the {type(scenario.backend).__name__}"
+                         " back-end has no mechanism to draw)")
+    if scenario.environment is not None:
+        _draw_environment(meshcat, scenario.environment, built.device.handle_position_at(built.model,
+                                                                                       built.initial_configuration))
+    meshcat.StartRecording(frames_per_second=FRAMES_PER_SECOND, set_visualizations_while_recording=False)
+    interrupted = None
+    try:
+        log = advance(built, scenario.duration if duration is None else duration)
+    except SimulationInterrupted as stop:
+        log, interrupted = stop.log, stop
+    _record_handle(meshcat, log)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    html = meshcat.StaticHtml()
+    write_atomically(path, lambda tmp: tmp.write_text(html))
+    if interrupted is not None:
+        raise interrupted
+    return log
