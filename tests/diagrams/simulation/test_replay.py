@@ -1,0 +1,142 @@
+"""`hapticsim simulate SCENARIO --replay FILE.html`: the page is written and holds the recorded animation of the
+mechanism and the handle, with the wall or sphere drawn where the scenario puts it."""
+
+import base64
+import dataclasses
+import os
+import re
+import shutil
+import signal
+import subprocess
+from pathlib import Path
+
+import msgpack  # Meshcat's messages are msgpack (a dependency of the test extra's `distributed`)
+import numpy as np
+import pytest
+from cli import run_cli
+
+from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.scenarios.environment import Sphere
+from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.simulation.replay import FRAMES_PER_SECOND, WALL_SIZE_M, simulate_replay
+
+
+def _messages(page: str) -> list[dict]:
+    """The Meshcat commands StaticHtml inlines in the page (base64 msgpack)."""
+    blobs = re.findall(r"base64,([A-Za-z0-9+/=]+)", page)
+    decoded = []
+    for blob in blobs:
+        try:
+            message = msgpack.unpackb(base64.b64decode(blob))
+        except Exception:  # the page's other inlined data (scripts, images)
+            continue
+        if isinstance(message, dict) and "type" in message:
+            decoded.append(message)
+    return decoded
+
+
+def _handle_start(scenario_name: str) -> np.ndarray:
+    _, scenario = load_scenario(scenario_name)
+    device = get_device(scenario.device)
+    params = device.load_parameters(scenario.parameters or None)
+    start = device.initial_configuration(params, initial_q=scenario.initial_q,
+                                         initial_position=scenario.initial_position)
+    return np.asarray(device.handle_position_at(device.make_model(params), start))
+
+
+def test_a_replay_of_a_wall_holds_the_mechanism_and_handle_animation(tmp_path):
+    page_path, duration = tmp_path / "replay" / "wall.html", 0.5
+    result = run_cli("simulate", "five-link-wall", "--duration", duration, "--replay", page_path,
+                     "--out", tmp_path / "out")
+    assert result.returncode == 0, result.stderr
+    page = page_path.read_text()
+    assert page.lstrip().lower().startswith("<!doctype html") and "</html>" in page
+    assert not re.search(r"<script[^>]+src=", page)  # every script inlined: the page plays offline
+    assert not list(page_path.parent.glob(".*"))  # written atomically: no temporary file left
+    messages = _messages(page)
+    animations = [m for m in messages if m["type"] == "set_animation"]
+    assert len(animations) == 1
+    tracks = {a["path"]: {t["name"]: t["keys"] for t in a["clip"]["tracks"]} for a in animations[0]["animations"]}
+    frames = int(duration * FRAMES_PER_SECOND) + 1  # one per 1/64 s from t = 0 to the end
+    links = [path for path in tracks if path.startswith("/drake/visualizer/five_link/")]
+    assert len(links) >= 5  # the five-link mechanism's links, each animated
+    moved = 0.0
+    for path in links:
+        keys = tracks[path][".position"]
+        assert len(keys) >= frames - 1
+        moved = max(moved, max(np.linalg.norm(np.subtract(k["value"], keys[0]["value"])) for k in keys))
+    assert moved > 1e-4  # the hand moves the handle from t = 0.2 s on: the links move in the recording
+    handle = tracks["/environment/handle"][".position"]
+    assert len(handle) == frames
+    start = _handle_start("five-link-wall")
+    np.testing.assert_allclose(handle[0]["value"], start, atol=1e-9)
+    # The wall: its top face on the scenario's plane, 1 cm below the handle's start, normal +z.
+    wall = [m for m in messages if m["type"] == "set_transform" and m["path"] == "/environment/wall"]
+    matrix = np.reshape(wall[-1]["matrix"], (4, 4)).T  # column-major, as three.js reads it
+    np.testing.assert_allclose(matrix[:3, 2], [0.0, 0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(matrix[:3, 3], start + [0.0, 0.0, -0.01 - WALL_SIZE_M[2] / 2], atol=1e-12)
+
+
+def test_a_replay_draws_a_sphere_and_refuses_a_run_without_a_mechanism(tmp_path):
+    name, scenario = load_scenario("five-link-wall")
+    sphere = Sphere(centre=[0.0, 0.0, -0.03], radius=0.02, stiffness=500.0)
+    log = simulate_replay(name, dataclasses.replace(scenario, environment=sphere), tmp_path / "sphere.html",
+                          duration=0.1)
+    assert log.time[-1] == pytest.approx(0.1)
+    placed = [m for m in _messages((tmp_path / "sphere.html").read_text())
+              if m["type"] == "set_transform" and m["path"] == "/environment/sphere"]
+    centre = np.reshape(placed[-1]["matrix"], (4, 4)).T[:3, 3]
+    np.testing.assert_allclose(centre, _handle_start("five-link-wall") + [0.0, 0.0, -0.03], atol=1e-12)
+    result = run_cli("simulate", "five-link-wall", "--backend", "stub", "--set", "test_bed=!Free {}",
+                     "--duration", 0.1,
+                     "--replay", tmp_path / "stub.html", "--out", tmp_path / "out")
+    assert result.returncode != 0 and "replay needs the simulated device" in result.stderr
+    assert not (tmp_path / "stub.html").exists()
+    result = run_cli("simulate", "five-link-wall", "--meshcat", "--replay", tmp_path / "both.html")
+    assert result.returncode != 0 and "--replay" in result.stderr
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+BROWSER_TIMEOUT_S = 90.0
+
+
+def _browser_dom(page_path, profile) -> tuple[str, str]:
+    """(the page's DOM after 5 s of virtual time, the browser's log) from headless Chromium, bounded in time.
+
+    WebGL through SwiftShader (no GPU); the browser runs in its own process group, stopped by its pid's group
+    if it overruns."""
+    command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
+               "--use-angle=swiftshader", f"--user-data-dir={profile}", "--no-first-run", "--enable-logging=stderr",
+               "--v=0", "--virtual-time-budget=5000", "--dump-dom", Path(page_path).resolve().as_uri()]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    try:
+        dom, log = process.communicate(timeout=BROWSER_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        raise
+    assert process.returncode == 0, log[-2000:]
+    return dom, log
+
+
+def _page_errors(log: str) -> list[str]:
+    """The page's uncaught script errors and failed loads, from the browser's console log."""
+    return [line for line in log.splitlines()
+            if "CONSOLE" in line and ("Uncaught" in line or "ERR_" in line or "Failed to load" in line)]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine (Debian: apt-get install chromium)")
+def test_a_replay_plays_in_headless_chromium(tmp_path):
+    """The page loads without a script error, three.js draws into its canvas and the animation's controls are
+    there; a page that throws is seen to (the check can fail)."""
+    name, scenario = load_scenario("five-link-wall")
+    simulate_replay(name, scenario, tmp_path / "wall.html", duration=0.3)
+    dom, log = _browser_dom(tmp_path / "wall.html", tmp_path / "profile")
+    assert _page_errors(log) == []
+    assert re.search(r'<canvas data-engine="three\.js', dom)  # the viewer started and made its WebGL canvas
+    assert "Animations" in dom and ">play<" in dom  # the recorded animation loaded, with its play control
+    broken = tmp_path / "broken.html"
+    broken.write_text("<!DOCTYPE html><html><body><script>throw new Error('broken page');</script></body></html>")
+    _, log = _browser_dom(broken, tmp_path / "profile")
+    assert any("broken page" in line for line in _page_errors(log))
