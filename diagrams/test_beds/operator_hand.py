@@ -4,10 +4,15 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.multibody.tree import SpatialInertia
 
 from hapticsim.diagrams.test_beds.base import TestBedBase
 from hapticsim.systems.instruments.hand_grasp import OperatorHandGrasp
 from hapticsim.systems.instruments.hand_path import HandPath
+
+# The literature's fingertip grasp (OperatorHand's docstring: Hajian and Howe, 1997): kg, N*s/m, N/m.
+LITERATURE_HAND = {"mass": 0.006, "damping": 3.0, "stiffness": 400.0}
+HAND_MASS_RADIUS_M = 0.01  # m, the hand's mass is a solid ball this size about the handle point
 
 
 @dataclass
@@ -45,6 +50,27 @@ class OperatorHand(TestBedBase):
     force at 0.2 s. seed 0: a fixed path by default. press_offset_m zero: the hand takes hold of the handle
     where it is; `hapticsim experiment z-width` offsets it so that the hand presses the handle into a wall.
 
+    mass (kg, default 0: none): the part of the hand that moves with the handle (the fingers on it), a
+    small ball (HAND_MASS_RADIUS_M) welded about the handle point, so that the grasp is the usual
+    second-order hand model, mass, damper and spring, between the handle and the hand's point. The arm
+    carries the hand's weight: with a mass, the hand's point sits m g / stiffness higher, so that at rest
+    the grasp holds that weight and presses with press_offset_m as before.
+
+    The literature hand (`OperatorHand.from_literature()`, LITERATURE_HAND) is the hand the datasheet's
+    "with the hand" stiffness assumes, beside the defaults above (kept: the delta experiments and the
+    Z-width figures of docs/rendering.md are measured with them). Its figures, and why:
+    - Hajian and Howe (1997), "Identification of the mechanical impedance at the human finger tip" (ASME
+      J. Biomech. Eng. 119): the index finger's tip, perturbed while pressing with 2 to 20 N, fits a
+      mass-damper-spring whose mass stays at a few grams, and whose damping (a few N*s/m) and stiffness
+      (hundreds of N/m) rise with the pressing force. Taken for a fingertip pressing with a few newtons:
+      mass 0.006 kg, damping 3 N*s/m, stiffness 400 N/m (mid-range values of that fit, as the paper is
+      usually quoted; they have not been checked against its tables here).
+    - Kuchenbecker, Park and Niemeyer (2003), "Characterizing the human wrist for improved haptic
+      interaction" (IMECE): the hand's impedance on a haptic handle rises with grip force, and one subject's
+      changes by several times; so a single hand is a choice, and the datasheet names the one it used.
+    A lighter damper than the relaxed default's 5 N*s/m: Colgate and Brown's bound 2 b / T, with b mostly
+    the hand's damping here, is then about 6000 N/m rather than 10 000 N/m.
+
     Signals: sensor_force (3, N, base frame) and hand_position (3, m, base frame). Summary:
     max_hand_force_N, the largest hand force per axis once the hand moves.
     """
@@ -59,8 +85,14 @@ class OperatorHand(TestBedBase):
     # handle with stiffness * press_offset_m from t = 0 (into a virtual wall, say); zero: the hand takes
     # hold of the handle where it is
     press_offset_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    mass: float = 0.0  # kg, of the hand, carried by the handle point; 0: none
 
     signals = ("sensor_force", "hand_position")
+
+    @classmethod
+    def from_literature(cls, **changes) -> "OperatorHand":
+        """The literature's fingertip grasp (LITERATURE_HAND, the class docstring), with any field changed."""
+        return cls(**{**LITERATURE_HAND, **changes})
 
     def validate(self):
         if not (self.stiffness > 0 and self.damping >= 0 and math.isfinite(self.stiffness)
@@ -76,6 +108,8 @@ class OperatorHand(TestBedBase):
             raise ValueError(f"OperatorHand.start_time must not be negative (got {self.start_time} s)")
         if len(self.press_offset_m) != 3 or not all(math.isfinite(a) for a in self.press_offset_m):
             raise ValueError(f"OperatorHand.press_offset_m needs 3 finite values in m (got {self.press_offset_m})")
+        if not (self.mass >= 0 and math.isfinite(self.mass)):
+            raise ValueError(f"OperatorHand.mass must be a finite mass >= 0 in kg (got {self.mass})")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"OperatorHand.seed must be a whole number >= 0 (got {self.seed})")
         return self
@@ -95,13 +129,22 @@ class OperatorHand(TestBedBase):
         return self._hand_path()(t)
 
     def add_physics(self, plant, handle, anchor_position) -> None:
-        self.validate()  # no bodies: the hand's force is applied through the plant's input
+        self.validate()  # the hand's force is applied through the plant's input
+        if self.mass > 0:  # the hand's mass, a small ball welded to the handle point
+            body = plant.AddRigidBody("operator_hand_mass", handle.body().model_instance(), SpatialInertia.SolidSphereWithMass(self.mass, HAND_MASS_RADIUS_M))
+            plant.WeldFrames(handle.body().body_frame(), body.body_frame(), handle.GetFixedPoseInBodyFrame())
+
+    def _hand_point(self, plant, anchor_position) -> np.ndarray:
+        """The hand's point at rest (m, base frame): the anchor, press_offset_m, and m g / k up for the weight."""
+        weight = self.mass * np.asarray(plant.gravity_field().gravity_vector(), dtype=float)  # N
+        return (np.asarray(anchor_position, dtype=float) + np.asarray(self.press_offset_m, dtype=float)
+                - weight / self.stiffness)
 
     def add_instruments(self, builder, plant, handle, anchor_position):
         grasp = builder.AddNamedSystem(
             "operator_hand",
             OperatorHandGrasp(handle.body().index(), handle.GetFixedPoseInBodyFrame().translation(),
-                              np.asarray(anchor_position, dtype=float) + np.asarray(self.press_offset_m, dtype=float),
+                              self._hand_point(plant, anchor_position),
                               self.stiffness, self.damping, amplitude_m=self.amplitude_m,
                               segment_time=self.segment_time, start_time=self.start_time, seed=self.seed),
         )

@@ -4,7 +4,9 @@
                                 motor at most at the controller's max_current: min over directions u of
                                 min_i I_max K_i G_i / |(T u)_i|, T the force map
     max_stable_stiffness_N_per_m the stiffest wall displayed stably at 1 kHz, B = 0, an operator's hand
-                                pressing on the handle (z_width.max_stable_stiffness)
+                                pressing on the handle (z_width.max_stable_stiffness): the literature's
+                                fingertip (OperatorHand.from_literature(): 6 g, 3 N*s/m, 400 N/m, after
+                                Hajian and Howe, 1997) unless another hand is given
     max_damping_N_s_per_m       the largest wall damper stable on the softest wall of the sweep
     at_least                    the figures that reached their sweep's largest value (lower bounds)
     workspace_radius_m          the largest sphere about the start that the handle reaches everywhere
@@ -16,7 +18,7 @@ import math
 import numpy as np
 
 from hapticsim.diagrams.devices import get_device
-from hapticsim.diagrams.scenarios.scenario import ForceClamp, Wall, load_scenario
+from hapticsim.diagrams.scenarios.scenario import ForceClamp, OperatorHand, Wall, load_scenario
 from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.evaluation import z_width
 
@@ -75,9 +77,13 @@ def workspace_radius(device_name: str, largest: float = 0.5, steps: int = 30) ->
     return low
 
 
-def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, progress=None) -> dict:
-    """The device's datasheet (module docstring) and CHAI3D's devices beside it."""
-    settings = settings or z_width.ZWidthSettings()
+def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, progress=None, *,
+              hand: OperatorHand | None = None) -> dict:
+    """The device's datasheet (module docstring) and CHAI3D's devices beside it; the contacts' hand is `hand`'s
+    mass, damping and stiffness (default OperatorHand.from_literature()), whatever settings' hand fields say."""
+    hand = hand or OperatorHand.from_literature()
+    settings = dataclasses.replace(settings or z_width.ZWidthSettings(), hand_mass=hand.mass,
+                                   hand_stiffness=hand.stiffness, hand_damping=hand.damping)
     device = get_device(device_name)
     if progress:
         progress(f"datasheet {device.name}: force and workspace ...")
@@ -101,7 +107,7 @@ def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, 
         "at_least": edge,
         "conditions": {"control_period_s": load_scenario(device.hold_scenario)[1].controller.period,
                        "wall_damping_N_s_per_m": 0.0,
-                       "hand": {"stiffness_N_per_m": settings.hand_stiffness,
+                       "hand": {"mass_kg": settings.hand_mass, "stiffness_N_per_m": settings.hand_stiffness,
                                 "damping_N_s_per_m": settings.hand_damping, "preload_N": settings.preload_N},
                        "damping_on_wall_N_per_m": softest},
         "commercial": COMMERCIAL,
@@ -111,7 +117,8 @@ def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, 
 def _max_stable_damping(device_name: str, settings: z_width.ZWidthSettings, dampings: list[float]) -> float:
     """N*s/m: the largest of `dampings` stable on the wall settings.stiffness_N_per_m[0] with all smaller ones."""
     template = z_width.ContactCase(device_name, settings.stiffness_N_per_m[0], 0.0, settings.duration_s,
-                                   settings.preload_N, settings.hand_stiffness, settings.hand_damping)
+                                   settings.preload_N, settings.hand_stiffness, settings.hand_damping,
+                                   hand_mass=settings.hand_mass)
     cases = [dataclasses.replace(template, damping=b) for b in dampings]
     best = 0.0
     for b, cell in zip(dampings, z_width._map(z_width.run_contact, cases, settings.workers)):

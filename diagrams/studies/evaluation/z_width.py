@@ -53,6 +53,7 @@ class ZWidthSettings:
     preload_N: float = 3.0  # N, the hand's push into the wall
     hand_stiffness: float = 300.0  # N/m, the OperatorHand grasp's default (a relaxed grasp)
     hand_damping: float = 5.0  # N*s/m, the OperatorHand grasp's default
+    hand_mass: float = 0.0  # kg, the OperatorHand's default: none (OperatorHand.from_literature() has one)
     refine_steps: int = 3  # bisections of the largest stable K between two grid values
     cutoffs_hz: list[float] = field(default_factory=lambda: [10.0, 30.0, 100.0, 300.0])
     cutoff_damping: float = 2.0  # N*s/m, the wall damper of the cutoff sweep (at B = 0 no filter is in the loop)
@@ -83,6 +84,7 @@ class ContactCase:
     velocity_filter: bool = True
     plant_substeps: int = 10  # plant steps per control period (the current held over the period)
     current_loop_bandwidth_hz: float | None = None  # None: the scenario's
+    hand_mass: float = 0.0  # kg, the hand's mass on the handle (OperatorHand.mass)
 
 
 def contact_scenario(case: ContactCase):
@@ -94,7 +96,8 @@ def contact_scenario(case: ContactCase):
                 damping=case.damping, passivity_controller=case.passivity_controller,
                 velocity_filter=case.velocity_filter)
     hand = OperatorHand(stiffness=case.hand_stiffness, damping=case.hand_damping, amplitude_m=[0.0, 0.0, 0.0],
-                        start_time=0.0, press_offset_m=[0.0, 0.0, -case.preload_N / case.hand_stiffness])
+                        start_time=0.0, press_offset_m=[0.0, 0.0, -case.preload_N / case.hand_stiffness],
+                        mass=case.hand_mass)
     backend = scenario.backend
     if case.friction is not None:
         backend = dataclasses.replace(backend, friction=case.friction)
@@ -209,8 +212,8 @@ def _refined(args) -> float:
 
 def _template(device: str, settings: ZWidthSettings, **changes) -> ContactCase:
     return dataclasses.replace(ContactCase(device, settings.stiffness_N_per_m[0], 0.0, settings.duration_s,
-                                           settings.preload_N, settings.hand_stiffness, settings.hand_damping),
-                               **changes)
+                                           settings.preload_N, settings.hand_stiffness, settings.hand_damping,
+                                           hand_mass=settings.hand_mass), **changes)
 
 
 def sweep_map(device: str, settings: ZWidthSettings, progress=None, **changes) -> list[list[dict]]:
