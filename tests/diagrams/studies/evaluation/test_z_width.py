@@ -104,8 +104,9 @@ def test_the_map_figure_is_drawn_whole(tmp_path):
 def test_a_small_sweep_is_stable_below_the_passivity_bound_and_unstable_above_it(tmp_path):
     """`run_z_width` over two walls either side of Colgate and Brown's bound (five-link, built-in friction and
     filters, the relaxed grasp's 5 N*s/m: 2 b / T about 10 000 N/m) and one bisection between them: the soft wall
-    stable, the stiff one unstable, the boundary between them and below the bound (filters, quantization and
-    Coulomb friction only tighten it), the JSON keys of the issue, and the map's figure."""
+    stable, the stiff one unstable (1.6 times the bound), the boundary found between them and so below the bound
+    (with the filters and quantization Abbott and Okamura's tighter bound applies), the JSON keys of the issue,
+    and the map's figure."""
     settings = ZWidthSettings(stiffness_N_per_m=[1000.0, 16000.0], damping_N_s_per_m=[0.0], refine_steps=1,
                               cutoffs_hz=[], passivity_controller=False)
     result = run_z_width("five-link", settings, out_dir=tmp_path)
