@@ -4,6 +4,7 @@ import json
 import re
 
 import pytest
+from browser import CHROMIUM, image_check
 from cli import run_cli, run_installed
 from images import ink_on_border
 
@@ -36,6 +37,18 @@ def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
     assert len(images) >= 13
     for name in images:
         assert (report_dir / name).read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine (Debian: apt-get install chromium)")
+def test_every_image_on_the_report_page_loads_in_headless_chromium(report_dir, tmp_path):
+    """The page opened from its directory, as a user opens it: every <img> loaded (decoded, with a width), no
+    script error or failed load; the same check on a page with a missing image finds it."""
+    expected = len(re.findall(r"<img ", (report_dir / "index.html").read_text()))
+    check = image_check(report_dir / "index.html", tmp_path / "profile")
+    assert check["images"] == expected > 0 and check["broken"] == [] and check["errors"] == []
+    broken = tmp_path / "broken.html"
+    broken.write_text('<!DOCTYPE html><html><body><img src="missing.png"></body></html>')
+    assert image_check(broken, tmp_path / "profile")["broken"] == ["missing.png"]
 
 
 def test_no_report_figure_is_cut_off_at_its_edge(report_dir):

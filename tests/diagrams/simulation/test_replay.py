@@ -3,16 +3,12 @@ mechanism and the handle, with the wall or sphere drawn where the scenario puts 
 
 import base64
 import dataclasses
-import os
 import re
-import shutil
-import signal
-import subprocess
-from pathlib import Path
 
 import msgpack  # Meshcat's messages are msgpack (a dependency of the test extra's `distributed`)
 import numpy as np
 import pytest
+from browser import CHROMIUM, load_page, page_errors
 from cli import run_cli
 
 from hapticsim.diagrams.devices import get_device
@@ -96,35 +92,6 @@ def test_a_replay_draws_a_sphere_and_refuses_a_run_without_a_mechanism(tmp_path)
     assert result.returncode != 0 and "--replay" in result.stderr
 
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-BROWSER_TIMEOUT_S = 90.0
-
-
-def _browser_dom(page_path, profile) -> tuple[str, str]:
-    """(the page's DOM after 5 s of virtual time, the browser's log) from headless Chromium, bounded in time.
-
-    WebGL through SwiftShader (no GPU); the browser runs in its own process group, stopped by its pid's group
-    if it overruns."""
-    command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-               "--use-angle=swiftshader", f"--user-data-dir={profile}", "--no-first-run", "--enable-logging=stderr",
-               "--v=0", "--virtual-time-budget=5000", "--dump-dom", Path(page_path).resolve().as_uri()]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
-    try:
-        dom, log = process.communicate(timeout=BROWSER_TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        process.communicate()
-        raise
-    assert process.returncode == 0, log[-2000:]
-    return dom, log
-
-
-def _page_errors(log: str) -> list[str]:
-    """The page's uncaught script errors and failed loads, from the browser's console log."""
-    return [line for line in log.splitlines()
-            if "CONSOLE" in line and ("Uncaught" in line or "ERR_" in line or "Failed to load" in line)]
-
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine (Debian: apt-get install chromium)")
 def test_a_replay_plays_in_headless_chromium(tmp_path):
@@ -132,11 +99,11 @@ def test_a_replay_plays_in_headless_chromium(tmp_path):
     there; a page that throws is seen to (the check can fail)."""
     name, scenario = load_scenario("five-link-wall")
     simulate_replay(name, scenario, tmp_path / "wall.html", duration=0.3)
-    dom, log = _browser_dom(tmp_path / "wall.html", tmp_path / "profile")
-    assert _page_errors(log) == []
+    dom, log = load_page(tmp_path / "wall.html", tmp_path / "profile")
+    assert page_errors(log) == []
     assert re.search(r'<canvas data-engine="three\.js', dom)  # the viewer started and made its WebGL canvas
     assert "Animations" in dom and ">play<" in dom  # the recorded animation loaded, with its play control
     broken = tmp_path / "broken.html"
     broken.write_text("<!DOCTYPE html><html><body><script>throw new Error('broken page');</script></body></html>")
-    _, log = _browser_dom(broken, tmp_path / "profile")
-    assert any("broken page" in line for line in _page_errors(log))
+    _, log = load_page(broken, tmp_path / "profile")
+    assert any("broken page" in line for line in page_errors(log))
