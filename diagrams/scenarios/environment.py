@@ -54,7 +54,8 @@ class EnvironmentBase:
         """Adds handle state, environment (and passivity controller); returns (desired force port, logged ports).
 
         Logged: handle_measured (3, m, the handle position from the encoders), handle_velocity (3, m/s); with
-        the passivity controller observed_energy (J) and passivity_damping (N*s/m). encoder_angle is the
+        a sphere its proxy_position (3, m); with the passivity controller observed_energy (J) and
+        passivity_damping (N*s/m). encoder_angle is the
         station's port: a fault injector between station and controller reaches the controller, not this.
         """
         self.validate()
@@ -66,6 +67,8 @@ class EnvironmentBase:
             builder.Connect(state.GetOutputPort(port), environment.GetInputPort(port))
         logged = {"handle_measured": state.GetOutputPort("handle_position"),
                   "handle_velocity": state.GetOutputPort("handle_velocity")}
+        if environment.HasOutputPort("proxy_position"):  # a sphere's god object
+            logged["proxy_position"] = environment.GetOutputPort("proxy_position")
         force = environment.GetOutputPort("desired_force")
         if self.passivity_controller:
             pc = builder.AddNamedSystem("passivity_controller", PassivityController(

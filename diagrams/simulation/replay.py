@@ -5,8 +5,8 @@ binds localhost on a port it picks; Meshcat records every frame the visualizer p
 links and handle, 64 frames per simulated second by the visualizer's default), and the run's environment
 is drawn beside it: a wall as a thin grey slab whose top face is the wall's plane, a sphere as a sphere,
 a spring's anchor as a small ball, and the handle's true position as a red ball moved with the recording
-(from the log, one key frame per recorded frame). A viscous field has nothing to draw. The god-object
-proxy of a sphere is not drawn: it is the environment's state and the log does not carry it.
+and a sphere's god-object proxy as a yellow one (both from the log, one key frame per recorded frame). A
+viscous field has nothing to draw.
 
 StaticHtml() then gives one self-contained page (three.js and the recorded animation inlined), playable
 offline from the file; it is written atomically. The server stops when the Meshcat object is freed.
@@ -27,7 +27,7 @@ from hapticsim.diagrams.simulation.run import SimulationInterrupted, SimulationL
 FRAMES_PER_SECOND = 64.0  # the recording's frame rate: MeshcatVisualizer's default publish rate
 ROOT = "/environment"  # the Meshcat path of everything drawn beside the mechanism
 WALL_SIZE_M = (0.12, 0.12, 0.002)  # m, the slab drawn for a wall (a plane has no size)
-HANDLE_MARKER_RADIUS_M = 0.004  # m
+MARKER_RADIUS_M = 0.004  # m, the handle's and the proxy's balls
 
 
 def local_meshcat() -> Meshcat:
@@ -56,18 +56,23 @@ def _draw_environment(meshcat: Meshcat, environment, origin) -> None:
         meshcat.SetTransform(f"{ROOT}/anchor", RigidTransform(origin + np.asarray(environment.anchor, dtype=float)))
 
 
-def _record_handle(meshcat: Meshcat, log: SimulationLog) -> None:
-    """The handle's true position as a red ball, one key frame per recorded frame."""
-    if "handle_position" not in log.signals or log.time.size == 0:
+def _record_points(meshcat: Meshcat, log: SimulationLog) -> None:
+    """The handle's true position as a red ball and a sphere's proxy as a yellow one, one key frame per recorded
+    frame, from the log."""
+    if log.time.size == 0:
         return
-    path = f"{ROOT}/handle"
-    meshcat.SetObject(path, SphereShape(HANDLE_MARKER_RADIUS_M), Rgba(0.9, 0.1, 0.1, 1.0))
-    positions = log.signals["handle_position"]
     frames = int(math.floor(log.time[-1] * FRAMES_PER_SECOND)) + 1
-    for frame in range(frames):
-        t = frame / FRAMES_PER_SECOND
-        row = min(int(np.searchsorted(log.time, t)), len(log.time) - 1)
-        meshcat.SetTransform(path, RigidTransform(positions[row]), time_in_recording=t)
+    rows = [min(int(np.searchsorted(log.time, frame / FRAMES_PER_SECOND)), len(log.time) - 1)
+            for frame in range(frames)]
+    for signal, name, colour in (("handle_position", "handle", Rgba(0.9, 0.1, 0.1, 1.0)),
+                                 ("proxy_position", "proxy", Rgba(0.95, 0.8, 0.1, 1.0))):
+        if signal not in log.signals:
+            continue
+        path = f"{ROOT}/{name}"
+        meshcat.SetObject(path, SphereShape(MARKER_RADIUS_M), colour)
+        positions = log.signals[signal]
+        for frame, row in enumerate(rows):
+            meshcat.SetTransform(path, RigidTransform(positions[row]), time_in_recording=frame / FRAMES_PER_SECOND)
 
 
 def simulate_replay(name: str, scenario: Scenario, path, *, duration: float | None = None) -> SimulationLog:
@@ -90,7 +95,7 @@ def simulate_replay(name: str, scenario: Scenario, path, *, duration: float | No
         log = advance(built, scenario.duration if duration is None else duration)
     except SimulationInterrupted as stop:
         log, interrupted = stop.log, stop
-    _record_handle(meshcat, log)
+    _record_points(meshcat, log)
     meshcat.StopRecording()
     meshcat.PublishRecording()
     html = meshcat.StaticHtml()

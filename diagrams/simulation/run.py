@@ -135,8 +135,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     clamp, a linear stage or an operator's hand sensor_force (N, the force the handle exerts on the
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
     its start), and with an operator's hand hand_position (m, the hand's point). With an environment also
-    handle_measured (m, from the encoders) and handle_velocity (m/s, the estimate it renders from), and
-    with its passivity controller observed_energy (J) and passivity_damping (N*s/m).
+    handle_measured (m, from the encoders) and handle_velocity (m/s, the estimate it renders from), with a
+    sphere proxy_position (m, its god object), and with its passivity controller observed_energy (J) and passivity_damping (N*s/m).
     """
     device, params, model, initial = _device_at_start(name, scenario)
     period = scenario.controller.period

@@ -73,16 +73,33 @@ def test_a_replay_of_a_wall_holds_the_mechanism_and_handle_animation(tmp_path):
     np.testing.assert_allclose(matrix[:3, 3], start + [0.0, 0.0, -0.01 - WALL_SIZE_M[2] / 2], atol=1e-12)
 
 
-def test_a_replay_draws_a_sphere_and_refuses_a_run_without_a_mechanism(tmp_path):
+def test_a_replay_draws_a_sphere_and_its_proxy_and_refuses_a_run_without_a_mechanism(tmp_path):
+    """The sphere where the scenario puts it; its god-object proxy animated, never inside the sphere (it is the
+    measured handle outside, on the surface in contact), starting at the handle."""
     name, scenario = load_scenario("five-link-wall")
-    sphere = Sphere(centre=[0.0, 0.0, -0.03], radius=0.02, stiffness=500.0)
+    sphere = Sphere(centre=[0.0, 0.0, -0.025], radius=0.02, stiffness=500.0)
     log = simulate_replay(name, dataclasses.replace(scenario, environment=sphere), tmp_path / "sphere.html",
-                          duration=0.1)
-    assert log.time[-1] == pytest.approx(0.1)
-    placed = [m for m in _messages((tmp_path / "sphere.html").read_text())
-              if m["type"] == "set_transform" and m["path"] == "/environment/sphere"]
+                          duration=1.0)
+    assert log.time[-1] == pytest.approx(1.0)
+    messages = _messages((tmp_path / "sphere.html").read_text())
+    placed = [m for m in messages if m["type"] == "set_transform" and m["path"] == "/environment/sphere"]
     centre = np.reshape(placed[-1]["matrix"], (4, 4)).T[:3, 3]
-    np.testing.assert_allclose(centre, _handle_start("five-link-wall") + [0.0, 0.0, -0.03], atol=1e-12)
+    start = _handle_start("five-link-wall")
+    np.testing.assert_allclose(centre, start + [0.0, 0.0, -0.025], atol=1e-12)
+    animation = next(m for m in messages if m["type"] == "set_animation")
+    proxy = next(a for a in animation["animations"] if a["path"] == "/environment/proxy")
+    keys = next(t["keys"] for t in proxy["clip"]["tracks"] if t["name"] == ".position")
+    assert len(keys) == int(1.0 * FRAMES_PER_SECOND) + 1
+    # outside the sphere the proxy is the handle as the encoders place it (within a count of the true start)
+    np.testing.assert_allclose(keys[0]["value"], log.signals["handle_measured"][0], atol=1e-12)
+    np.testing.assert_allclose(keys[0]["value"], start, atol=2e-4)
+    distances = np.array([np.linalg.norm(np.subtract(k["value"], centre)) for k in keys])
+    assert distances.min() >= 0.02 - 1e-6
+    # The hand pushes the handle into the sphere (the true handle's ball inside): there the proxy is on the surface.
+    handle = next(a for a in animation["animations"] if a["path"] == "/environment/handle")
+    inside = np.array([np.linalg.norm(np.subtract(k["value"], centre)) < 0.02 - 1e-3
+                       for k in next(t["keys"] for t in handle["clip"]["tracks"] if t["name"] == ".position")])
+    assert inside.any() and np.all(np.abs(distances[inside] - 0.02) < 1e-6)
     result = run_cli("simulate", "five-link-wall", "--backend", "stub", "--set", "test_bed=!Free {}",
                      "--duration", 0.1,
                      "--replay", tmp_path / "stub.html", "--out", tmp_path / "out")
