@@ -5,7 +5,9 @@ import pytest
 from cli import run_cli
 
 from hapticsim.diagrams.devices import get_device
-from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.scenarios.scenario import OperatorHand, load_scenario
+from hapticsim.diagrams.studies.evaluation import datasheet as sheet_module
+from hapticsim.diagrams.studies.evaluation import z_width
 from hapticsim.diagrams.studies.evaluation.datasheet import COMMERCIAL, format_datasheet, max_continuous_force
 
 
@@ -35,3 +37,24 @@ def test_the_table_shows_the_device_beside_chai3d():
     assert "hapticsim delta" in text and "omega.3" in text and "5000" in text and "10.0 cm" in text
     result = run_cli("datasheet", "delta", "--workers", "0")
     assert result.returncode == 2 and "--workers must be at least 1" in result.stderr
+
+
+def test_the_datasheets_walls_are_pressed_by_the_literature_hand(monkeypatch):
+    """Every wall contact of the datasheet has the literature's fingertip (OperatorHand.from_literature()), whatever
+    the sweep's settings say, and the sheet names it; the contacts are stood in for by a classification that is
+    stable below Colgate and Brown's bound for that hand's damping (no simulation)."""
+    hand, cases = OperatorHand.from_literature(), []
+
+    def contact(case):
+        cases.append(case)
+        return {"stable": case.stiffness < 2 * case.hand_damping / 1e-3 and case.damping < 10.0}
+
+    monkeypatch.setattr(z_width, "run_contact", contact)
+    settings = z_width.ZWidthSettings(stiffness_N_per_m=[1000.0, 4000.0, 16000.0], refine_steps=0)
+    sheet = sheet_module.datasheet("five-link", settings)
+    assert cases and all((c.hand_mass, c.hand_stiffness, c.hand_damping) == (hand.mass, hand.stiffness, hand.damping)
+                         for c in cases)
+    assert sheet["conditions"]["hand"] == {"mass_kg": hand.mass, "stiffness_N_per_m": hand.stiffness,
+                                           "damping_N_s_per_m": hand.damping, "preload_N": settings.preload_N}
+    assert sheet["max_stable_stiffness_N_per_m"] == 4000.0  # 2 * 3 N*s/m / 1 ms = 6000 N/m lies between 4000 and 16 000
+    assert sheet["max_damping_N_s_per_m"] == 4.0  # the stand-in's B < 10 N*s/m, of the steps 1, 4, 16, 64
