@@ -20,13 +20,18 @@ from hapticsim.hardware.protocol import Command, DeviceCause, DeviceStatus, devi
 from hapticsim.hardware.udp_driver import LOST_LIMIT, Driver
 
 
-def _run(url, duration, *, tolerant=False):
+def _run(url, duration, *, tolerant=False, watchdog_s=None):
     """five-link-hold against url. tolerant: the watchdog and the lost limit at 0.2 s, so that a stall of this
-    machine (one not granted SCHED_FIFO, under load) is not taken for a fault of the link."""
+    machine (one not granted SCHED_FIFO, under load) is not taken for a fault of the link. watchdog_s: the
+    supervisor's watchdog (a link that stops answering also freezes the encoder sample, so a test of the
+    link's own COMM_LOSS puts the watchdog beyond the 20 lost periods it takes: with the defaults, 20 and
+    30 ms, a runner that read a backlog of states just before the loss can see the watchdog first)."""
     name, scenario = load_scenario("five-link-hold")
     if tolerant:
         scenario.controller.safety.watchdog_s = 0.2
         scenario.backend = Driver(url=url, lost_limit=200)
+    if watchdog_s is not None:
+        scenario.controller.safety.watchdog_s = watchdog_s
     return run_realtime(name, scenario, url, duration=duration)
 
 
@@ -69,7 +74,7 @@ def test_a_lossy_link_keeps_running_and_intruders_are_counted_not_obeyed(tmp_pat
 def test_a_burst_of_25_lost_states_is_comm_loss_and_10_is_not(tmp_path):
     emulator = EmulatorProcess(tmp_path, "--faults", "burst=10@0.3,burst=25@0.8")
     try:
-        run = _run(emulator.url, 2.0)
+        run = _run(emulator.url, 2.0, watchdog_s=0.1)
         summary = emulator.summary()
     finally:
         emulator.kill()
@@ -99,7 +104,7 @@ def test_frozen_encoders_are_the_watchdog(tmp_path):
 def test_a_crashed_device_is_comm_loss(tmp_path):
     emulator = EmulatorProcess(tmp_path, "--faults", "crash@0.3")
     try:
-        run = _run(emulator.url, 2.0)
+        run = _run(emulator.url, 2.0, watchdog_s=0.1)
         assert emulator.finish() == 3  # it exited at once, with no summary
     finally:
         emulator.kill()
