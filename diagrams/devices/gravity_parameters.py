@@ -7,6 +7,7 @@ vector, so the regressor Y is its value at the unit vectors), and turns a vector
 set (Device.with_gravity_parameters). Identification (studies/identification/) needs nothing else.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,3 +32,14 @@ class GravityParameters:
     @property
     def count(self) -> int:
         return len(self.names)
+
+    def checked(self, values, device: str) -> np.ndarray:
+        """values as a float array, refused (ValueError naming the device) unless it has one entry per
+        parameter and leaves every parameter that is not free at its value here."""
+        v = np.asarray(values, dtype=float)
+        if v.shape != self.values.shape:
+            raise ValueError(f"the {device} device has {self.count} gravity parameters here, got {v.shape}")
+        for name, value, old, free in zip(self.names, v, self.values, self.free):
+            if not free and not math.isclose(value, old, rel_tol=1e-12, abs_tol=1e-15):
+                raise ValueError(f"{name} is kept by a {device} parameter file ({old:g}), it cannot become {value:g}")
+        return v

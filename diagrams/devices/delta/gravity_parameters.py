@@ -14,7 +14,6 @@ no torque (their components turn about C_i3 only through their moments) and are 
 """
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -72,12 +71,7 @@ def delta_gravity_torques(params: DeltaParameters, values, points, *,
 def delta_with_gravity_parameters(params: DeltaParameters, values, *, passive: bool = False) -> DeltaParameters:
     """params with the centre-of-mass distances and platform masses that give values (the rest kept)."""
     nominal = delta_gravity_parameters(params, passive=passive)
-    v = np.asarray(values, dtype=float)
-    if v.shape != nominal.values.shape:
-        raise ValueError(f"the delta device has {nominal.count} gravity parameters here, got {v.shape}")
-    for name, value, old, free in zip(nominal.names, v, nominal.values, nominal.free):
-        if not free and not math.isclose(value, old, rel_tol=1e-12, abs_tol=1e-15):
-            raise ValueError(f"{name} is kept by a delta parameter file ({old:g}), it cannot become {value:g}")
+    v = nominal.checked(values, "delta")
     changes = {length: float(value) / getattr(params, mass) for (_, length, mass), value in zip(_MOMENTS, v)}
     changes.update(m_e=float(v[8]), m_aux=float(v[9]))
     return dataclasses.replace(params, **changes).validate("identified delta parameters")

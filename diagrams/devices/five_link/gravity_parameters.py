@@ -12,7 +12,6 @@ directly (T = J^T), so these are the motor torques a calibration records.
 """
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -59,11 +58,6 @@ def five_link_with_gravity_parameters(params: FiveLinkParameters, values, *,
                                       passive: bool = False) -> FiveLinkParameters:
     """params with the centres of mass L_ac, L_bc, L_cc, L_dc that give values (the masses kept)."""
     nominal = five_link_gravity_parameters(params, passive=passive)
-    v = np.asarray(values, dtype=float)
-    if v.shape != nominal.values.shape:
-        raise ValueError(f"the five-link device has {nominal.count} gravity parameters, got {v.shape}")
-    for name, value, old, free in zip(nominal.names, v, nominal.values, nominal.free):
-        if not free and not math.isclose(value, old, rel_tol=1e-12, abs_tol=1e-15):
-            raise ValueError(f"{name} is kept by a five-link parameter file ({old:g}), it cannot become {value:g}")
+    v = nominal.checked(values, "five-link")
     changes = {length: float(value) / getattr(params, mass) for (_, length, mass), value in zip(_MOMENTS, v)}
     return dataclasses.replace(params, **changes).validate("identified five-link parameters")
