@@ -14,7 +14,6 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
-    Gain,
     MatrixGain,
     Multiplexer,
     SharedPointerSystem,
@@ -65,10 +64,8 @@ class TreeModelCompensator(Diagram):
         if inertia or coriolis_term:
             terms.append(self._inverse_dynamics(builder, plant, A, motion, inertia, coriolis_term, _Mode.kInverseDynamics))
             if not gravity:  # InverseDynamics always holds gravity: take it out again
-                held = self._inverse_dynamics(builder, plant, A, motion, False, False, _Mode.kGravityCompensation)
-                terms.append(builder.AddNamedSystem("without_gravity", Gain(-1.0, n)))
-                builder.Connect(held, terms[-1].get_input_port())
-                terms[-1] = terms[-1].get_output_port()
+                terms.append(self._inverse_dynamics(builder, plant, A, motion, False, False,
+                                                    _Mode.kGravityCompensation, sign=-1.0))
         elif gravity:
             terms.append(self._inverse_dynamics(builder, plant, A, motion, False, False, _Mode.kGravityCompensation))
         if inertia and reflected_inertia is not None and np.any(np.asarray(reflected_inertia) != 0):
@@ -91,11 +88,11 @@ class TreeModelCompensator(Diagram):
         self.set_name("TreeModelCompensator")
 
     @staticmethod
-    def _inverse_dynamics(builder, plant, A, motion, inertia, coriolis_term, mode):
-        """A^T ID(q = A theta, v = [coriolis] A theta_dot, v_dot = [inertia] A theta_ddot): an output port."""
+    def _inverse_dynamics(builder, plant, A, motion, inertia, coriolis_term, mode, sign=1.0):
+        """sign A^T ID(q = A theta, v = [coriolis] A theta_dot, v_dot = [inertia] A theta_ddot): an output port."""
         nq, n = A.shape
         Z = np.zeros((nq, n))
-        name = "inverse_dynamics" if mode == _Mode.kInverseDynamics else "gravity"
+        name = "inverse_dynamics" if mode == _Mode.kInverseDynamics else "gravity" if sign > 0 else "without_gravity"
         dynamics = builder.AddNamedSystem(name, InverseDynamics(plant, mode))
         state = builder.AddNamedSystem(f"{name}_state", MatrixGain(
             np.block([[A, Z, Z], [Z, A if coriolis_term else Z, Z]])))
@@ -106,6 +103,6 @@ class TreeModelCompensator(Diagram):
                 np.hstack([Z, Z, A if inertia else Z])))
             builder.Connect(motion.get_output_port(), acceleration.get_input_port())
             builder.Connect(acceleration.get_output_port(), dynamics.get_input_port_desired_acceleration())
-        torque = builder.AddNamedSystem(f"{name}_on_motors", MatrixGain(A.T))
+        torque = builder.AddNamedSystem(f"{name}_on_motors", MatrixGain(sign * A.T))
         builder.Connect(dynamics.get_output_port(), torque.get_input_port())
         return torque.get_output_port()
