@@ -1,6 +1,8 @@
 """Headless Chromium for the tests that open a page: its DOM after the page ran, and its console log.
 
-CHROMIUM is None where the machine has no `chromium` (Debian: `apt-get install chromium`); those tests skip.
+CHROMIUM is None where the machine has no `chromium` (Debian: `apt-get install chromium`). The tests marked
+`needs_chromium` then skip, unless HAPTICSIM_BROWSER_TESTS=required (CI sets it, having installed chromium):
+then they fail, so that a run which was meant to open the pages cannot pass without opening them.
 """
 
 import html
@@ -12,7 +14,12 @@ import signal
 import subprocess
 from pathlib import Path
 
+import pytest
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+REQUIRED = os.environ.get("HAPTICSIM_BROWSER_TESTS") == "required"
+needs_chromium = pytest.mark.skipif(CHROMIUM is None and not REQUIRED,
+                                    reason="no chromium on this machine (Debian: apt-get install chromium)")
 TIMEOUT_S = 90.0  # s, one page load; the browser is stopped (its process group, by pid) past it
 
 # Appended to a copy of a page, beside it (its relative links resolve as the page's): once the page has
@@ -34,6 +41,7 @@ def load_page(page_path, profile) -> tuple[str, str]:
 
     WebGL through SwiftShader (no GPU); the browser runs in its own process group, killed by its pid's group
     if it overruns. profile: a directory for the browser's profile (a test's tmp_path)."""
+    assert CHROMIUM is not None, "HAPTICSIM_BROWSER_TESTS=required and no chromium on this machine"
     command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
                "--use-angle=swiftshader", f"--user-data-dir={profile}", "--no-first-run", "--enable-logging=stderr",
                "--v=0", "--virtual-time-budget=5000", "--dump-dom", Path(page_path).resolve().as_uri()]

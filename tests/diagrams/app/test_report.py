@@ -4,7 +4,7 @@ import json
 import re
 
 import pytest
-from browser import CHROMIUM, image_check
+from browser import image_check, needs_chromium
 from cli import run_cli, run_installed
 from images import ink_on_border
 
@@ -39,7 +39,7 @@ def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
         assert (report_dir / name).read_bytes()[:4] == b"\x89PNG"
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine (Debian: apt-get install chromium)")
+@needs_chromium
 def test_every_image_on_the_report_page_loads_in_headless_chromium(report_dir, tmp_path):
     """The page opened from its directory, as a user opens it: every <img> loaded (decoded, with a width), no
     script error or failed load; the same check on a page with a missing image finds it."""

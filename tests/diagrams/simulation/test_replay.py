@@ -8,7 +8,7 @@ import re
 import msgpack  # Meshcat's messages are msgpack (a dependency of the test extra's `distributed`)
 import numpy as np
 import pytest
-from browser import CHROMIUM, load_page, page_errors
+from browser import load_page, needs_chromium, page_errors
 from cli import run_cli
 
 from hapticsim.diagrams.devices import get_device
@@ -110,7 +110,7 @@ def test_a_replay_draws_a_sphere_and_its_proxy_and_refuses_a_run_without_a_mecha
 
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine (Debian: apt-get install chromium)")
+@needs_chromium
 def test_a_replay_plays_in_headless_chromium(tmp_path):
     """The page loads without a script error, three.js draws into its canvas and the animation's controls are
     there; a page that throws is seen to (the check can fail)."""
