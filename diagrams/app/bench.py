@@ -26,6 +26,7 @@ from hapticsim.diagrams.devices.delta.parameters import load_delta_parameters
 from hapticsim.diagrams.devices.five_link.controller import DESIRED_FORCE, make_five_link_controller
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.realtime.runner import run_realtime
+from hapticsim.diagrams.realtime.stall_probe import StallProbeProcess
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate, station_alone
 from hapticsim.diagrams.studies.calibration.procedure import (
@@ -187,7 +188,11 @@ def calibration_parallel_efficiency(workers: int = 2, vertices: int = 16) -> dic
 
 def realtime_loop(duration: float = 10.0) -> dict:
     """five-link-hold for `duration` s in real time against `hapticsim emulate` (a child process on 127.0.0.1):
-    {period_p99_ms, deadline_misses_per_10k, command_success_rate, timing, link, scheduling}."""
+    {period_p99_ms, deadline_misses_per_10k, command_success_rate, timing, link, scheduling, machine}.
+
+    machine: an empty 1 kHz loop beside the run for the same time (`probe_stalls`), the noise the
+    figures were measured in; an emulator stalled 20 ms by the machine ends the run in COMM_LOSS."""
+    probe = None
     with tempfile.TemporaryDirectory() as tmp:
         port_file = Path(tmp) / "port"
         emulator = subprocess.Popen([sys.executable, "-m", "hapticsim.diagrams.app.cli", "emulate", "five-link",
@@ -201,16 +206,18 @@ def realtime_loop(duration: float = 10.0) -> dict:
             if not port_file.exists():
                 raise RuntimeError("hapticsim emulate did not start")
             name, scenario = load_scenario("five-link-hold")
+            probe = StallProbeProcess(duration).start()
             run = run_realtime(name, scenario, f"udp://127.0.0.1:{int(port_file.read_text())}", duration=duration)
         finally:
             if emulator.poll() is None:
                 os.kill(emulator.pid, signal.SIGINT)
             emulator.wait(timeout=30)
+            machine = probe and probe.result()
     ticks = max(1, run.timing["ticks"])
     return {"period_p99_ms": run.timing["period_ms"]["p99"],
             "deadline_misses_per_10k": 1e4 * run.timing["deadline_misses"] / ticks,
             "command_success_rate": run.link["command_success_rate"], "scheduling": run.scheduling,
-            "ended": run.ended, "timing": run.timing, "link": run.link}
+            "ended": run.ended, "timing": run.timing, "link": run.link, "machine": machine}
 
 
 def run_bench(progress=print) -> dict:
@@ -241,6 +248,9 @@ def run_bench(progress=print) -> dict:
     realtime = realtime_loop()
     progress(f"  period p99 {realtime['period_p99_ms']:.3f} ms, {realtime['deadline_misses_per_10k']:.1f} deadline "
              f"misses per 10k, command success {realtime['command_success_rate']:.4f} ({realtime['scheduling']})")
+    if realtime["machine"]:
+        progress(f"  beside it, an empty loop's longest period {realtime['machine']['longest_period_ms']:.1f} ms, "
+                 f"{realtime['machine']['periods_over_ms']['20']} over 20 ms")
     return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick, "realtime_loop": realtime,
             "five_link_realtime_factor": loops["five_link"]["closed_loop"]["median"],
             "delta_realtime_factor": loops["delta"]["closed_loop"]["median"],

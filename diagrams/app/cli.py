@@ -15,7 +15,7 @@ from hapticsim.diagrams.app.calibration_commands import cmd_calibrate, cmd_grid,
 from hapticsim.diagrams.app.cli_support import seconds
 from hapticsim.diagrams.app.device_commands import cmd_inspect, cmd_params, cmd_simulate, cmd_view
 from hapticsim.diagrams.app.identification_commands import add_identify_parser
-from hapticsim.diagrams.app.realtime_commands import cmd_emulate, cmd_run
+from hapticsim.diagrams.app.realtime_commands import cmd_emulate, cmd_run, cmd_stall_probe
 from hapticsim.diagrams.app.safety_commands import cmd_safety_check
 from hapticsim.diagrams.app.study_commands import (
     cmd_bench,
@@ -262,6 +262,13 @@ def _add_realtime_commands(commands) -> None:
     run.add_argument("--out", help="directory for the log and figure (default: out/NAME-run)")
     run.add_argument("--normal-priority", action="store_true", help="do not ask for SCHED_FIFO scheduling")
     run.set_defaults(run=cmd_run)
+
+    probe = commands.add_parser("stall-probe", help="how long this machine stalls an empty 1 kHz loop at the "
+                                "runner's priority: the noise under real-time figures (docs/realtime.md)")
+    probe.add_argument("--duration", type=seconds, default=10.0, help="seconds (default 10)")
+    probe.add_argument("--json", help="also write the result here")
+    probe.add_argument("--normal-priority", action="store_true", help="do not ask for SCHED_FIFO scheduling")
+    probe.set_defaults(run=cmd_stall_probe)
 
 
 def main(argv=None) -> int:

@@ -1,4 +1,5 @@
-"""`hapticsim emulate DEVICE` and `hapticsim run SCENARIO --device udp://HOST:PORT` (diagrams/realtime)."""
+"""`hapticsim emulate DEVICE`, `hapticsim run SCENARIO --device udp://HOST:PORT` and `hapticsim stall-probe`
+(diagrams/realtime)."""
 
 import json
 import signal
@@ -11,6 +12,7 @@ from hapticsim.diagrams.realtime.emulator import Emulator, EmulatorSettings
 from hapticsim.diagrams.realtime.faults import parse_faults
 from hapticsim.diagrams.realtime.pacing import REALTIME_PRIORITY
 from hapticsim.diagrams.realtime.runner import run_realtime
+from hapticsim.diagrams.realtime.stall_probe import probe_stalls
 from hapticsim.diagrams.scenarios.overrides import apply_overrides
 from hapticsim.diagrams.scenarios.scenario import Scenario, load_scenario
 from hapticsim.diagrams.simulation.outputs import save_run
@@ -82,3 +84,9 @@ def cmd_run(args) -> int:
               file=sys.stderr)
         return 1
     return 0
+
+
+def cmd_stall_probe(args) -> int:
+    check_outputs(json_path=args.json)
+    print(f"pacing an empty loop at 1 kHz for {args.duration:g} s ...", file=sys.stderr, flush=True)
+    return emit(probe_stalls(args.duration, priority=None if args.normal_priority else REALTIME_PRIORITY), args.json)
