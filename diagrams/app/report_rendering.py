@@ -14,7 +14,8 @@ from hapticsim.diagrams.studies.evaluation.datasheet import (
 
 
 def rendering_section(out, progress=None) -> str:
-    """The section's HTML; its figures also go to out/rendering.json. About ten seconds on two cores."""
+    """The section's HTML; its figures also go to out/rendering.json. About 25 s on two cores (the workspace balls
+    about 15 s of it)."""
     if progress:
         progress("haptic rendering: a wall at rest on each device, force and workspace ...")
     result = {name: {"wall_at_rest": wall_at_rest(name), "max_continuous_force_N": max_continuous_force(name),

@@ -9,13 +9,15 @@
                                 Hajian and Howe, 1997) unless another hand is given
     max_damping_N_s_per_m       the largest wall damper stable on the softest wall of the sweep
     at_least                    the figures that reached their sweep's largest value (lower bounds)
-    workspace_radius_m          the largest sphere about the start that the handle reaches everywhere
+    workspace_radius_m          the largest ball the handle reaches everywhere (workspace_ball), its centre
+                                workspace_centre_m
 """
 
 import dataclasses
 import math
 
 import numpy as np
+from scipy import ndimage
 
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.scenarios.scenario import ForceClamp, OperatorHand, Wall, load_scenario
@@ -61,13 +63,11 @@ def max_continuous_force(device_name: str) -> float:
         return float(np.min(np.min(limit / torque_per_newton, axis=1)))
 
 
-def workspace_radius(device_name: str, largest: float = 0.5, steps: int = 30) -> float:
-    """m: the largest radius about the start whose sphere's points (over a lattice of directions) all reach."""
-    device = get_device(device_name)
-    _, params, model, start = _start(device)
-    centre = device.handle_position_at(model, start)
-    low, high = 0.0, largest
-    directions = _directions(200)
+def _radius_about(device, params, centre, high: float, directions, steps: int) -> float:
+    """m: the largest radius up to `high` about centre whose sphere's points (over `directions`) all reach."""
+    if device.configuration_at(params, centre) is None:
+        return 0.0
+    low = 0.0
     for _ in range(steps):
         radius = 0.5 * (low + high)
         if all(device.configuration_at(params, centre + radius * u) is not None for u in directions):
@@ -75,6 +75,50 @@ def workspace_radius(device_name: str, largest: float = 0.5, steps: int = 30) ->
         else:
             high = radius
     return low
+
+
+def workspace_ball(device_name: str, *, spacing: float = 0.03, half_width: float = 0.4,
+                   candidates: int = 6) -> tuple[np.ndarray, float]:
+    """(centre, radius) in m of the largest ball the handle reaches everywhere (to the directions' lattice).
+
+    The reachable points of a cubic lattice (`spacing`, `half_width` about the hold scenario's start) and their
+    distance to the nearest unreachable one (scipy's Euclidean distance transform; outside the box counts as
+    unreachable) give the candidate centres; the best `candidates` are each measured by bisection over 100
+    directions, the best of them is moved by a pattern search (steps of half a spacing, halved three
+    times), and its radius is measured at the end over 400 directions. The hold start sits where its scenario puts it, for the five-link device near a joint limit: a
+    ball about it says little of the workspace."""
+    device = get_device(device_name)
+    _, params, model, start = _start(device)
+    origin = device.handle_position_at(model, start)
+    axis = np.arange(-half_width, half_width + 0.5 * spacing, spacing)
+    grid = origin + np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), axis=-1)
+    reach = np.array([device.configuration_at(params, p) is not None for p in grid.reshape(-1, 3)])
+    reach = np.pad(reach.reshape(grid.shape[:3]), 1, constant_values=False)
+    clearance = ndimage.distance_transform_edt(reach)[1:-1, 1:-1, 1:-1] * spacing  # m to an unreachable point
+    if not clearance.any():
+        raise ValueError(f"{device.name}: no reachable point on a {spacing} m lattice about the start")
+    directions = _directions(100)
+    best = sorted(np.argsort(clearance, axis=None)[-candidates:],
+                  key=lambda i: -_radius_about(device, params, grid.reshape(-1, 3)[i],
+                                               clearance.flat[i] + spacing, directions, 12))[0]
+    centre = grid.reshape(-1, 3)[best]
+    radius = _radius_about(device, params, centre, clearance.flat[best] + spacing, directions, 14)
+    step = 0.5 * spacing
+    for _ in range(3):
+        moved = True
+        while moved:
+            moved = False
+            for offset in np.vstack([np.eye(3), -np.eye(3)]) * step:
+                trial = _radius_about(device, params, centre + offset, radius + 2 * step, directions, 14)
+                if trial > radius:
+                    centre, radius, moved = centre + offset, trial, True
+        step *= 0.5
+    return centre, _radius_about(device, params, centre, radius + spacing, _directions(400), 16)
+
+
+def workspace_radius(device_name: str) -> float:
+    """m: the radius of workspace_ball."""
+    return workspace_ball(device_name)[1]
 
 
 def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, progress=None, *,
@@ -87,7 +131,7 @@ def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, 
     device = get_device(device_name)
     if progress:
         progress(f"datasheet {device.name}: force and workspace ...")
-    force, radius = max_continuous_force(device.name), workspace_radius(device.name)
+    force, (centre, radius) = max_continuous_force(device.name), workspace_ball(device.name)
     if progress:
         progress("datasheet: the stiffest stable wall and the largest stable damper (wall contacts) ...")
     stiffness = z_width.max_stable_stiffness(device.name, settings)
@@ -104,6 +148,7 @@ def datasheet(device_name: str, settings: z_width.ZWidthSettings | None = None, 
         "max_stable_stiffness_N_per_m": stiffness,
         "max_damping_N_s_per_m": damping,
         "workspace_radius_m": radius,
+        "workspace_centre_m": centre.tolist(),
         "at_least": edge,
         "conditions": {"control_period_s": load_scenario(device.hold_scenario)[1].controller.period,
                        "wall_damping_N_s_per_m": 0.0,
@@ -138,7 +183,7 @@ def format_datasheet(sheet: dict) -> str:
     lines += [f"{name:<22}{f:>10.1f}{k:>10.0f}{b:>11.1f}" for name, f, k, b in rows]
     if sheet.get("at_least"):
         lines.append(f"at least (never unstable in the sweep): {', '.join(sheet['at_least'])}")
-    lines.append(f"workspace radius: {sheet['workspace_radius_m'] * 100:.1f} cm about the start")
+    lines.append(f"workspace radius: {sheet['workspace_radius_m'] * 100:.1f} cm (the largest ball reached everywhere)")
     return "\n".join(lines)
 
 

@@ -50,6 +50,7 @@ def test_the_datasheets_walls_are_pressed_by_the_literature_hand(monkeypatch):
         return {"stable": case.stiffness < 2 * case.hand_damping / 1e-3 and case.damping < 10.0}
 
     monkeypatch.setattr(z_width, "run_contact", contact)
+    monkeypatch.setattr(sheet_module, "workspace_ball", lambda name: (np.zeros(3), 0.1))  # tested below
     settings = z_width.ZWidthSettings(stiffness_N_per_m=[1000.0, 4000.0, 16000.0], refine_steps=0)
     sheet = sheet_module.datasheet("five-link", settings)
     assert cases and all((c.hand_mass, c.hand_stiffness, c.hand_damping) == (hand.mass, hand.stiffness, hand.damping)
@@ -58,3 +59,23 @@ def test_the_datasheets_walls_are_pressed_by_the_literature_hand(monkeypatch):
                                            "damping_N_s_per_m": hand.damping, "preload_N": settings.preload_N}
     assert sheet["max_stable_stiffness_N_per_m"] == 4000.0  # 2 * 3 N*s/m / 1 ms = 6000 N/m lies between 4000 and 16 000
     assert sheet["max_damping_N_s_per_m"] == 4.0  # the stand-in's B < 10 N*s/m, of the steps 1, 4, 16, 64
+
+
+def test_the_workspace_ball_is_reached_everywhere_and_is_the_largest_about_its_centre():
+    """Random points inside the ball (not the directions it was measured on) all reach; a ball 5 % larger
+    about the same centre has unreachable points; and it is at least the ball about the start (the
+    five-link device starts near a joint limit, where that ball is small)."""
+    device = get_device("five-link")
+    params = device.load_parameters(None)
+    centre, radius = sheet_module.workspace_ball("five-link")
+    rng = np.random.default_rng(1)
+    u = rng.normal(size=(600, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    inside = centre + u * radius * rng.uniform(0.0, 1.0, (600, 1)) ** (1 / 3)
+    assert all(device.configuration_at(params, p) is not None for p in inside)
+    assert any(device.configuration_at(params, p) is None for p in centre + 1.05 * radius * u)
+    _, scenario = load_scenario(device.hold_scenario)
+    start = device.initial_configuration(params, initial_q=scenario.initial_q, initial_position=scenario.initial_position)
+    about_start = sheet_module._radius_about(device, params, device.handle_position_at(device.make_model(params), start),
+                                             0.5, sheet_module._directions(100), 20)
+    assert radius >= about_start
