@@ -11,6 +11,10 @@ parameter set. The operator then moves the platform along the same random path t
 its nearest cell there), each with no compensation, the drawing's model, the identified model and the
 grid. Measured: the largest z force the hand applies while it moves (Fig. 11's measure).
 
+The force display (Fig. 12's measure) with the same three compensations: the platform clamped at each start
+(inside the grid and outside it), a constant force of display_force_N along z, x and y switched on after
+display_start_s, and the largest deviation of the clamp's force from it once settle_s has passed.
+
 The vertex-count curve identifies from n of the grid's valid vertices drawn at random (several draws)
 and measures the RMS torque error of each identified model against the whole grid: vertices_needed is
 the smallest n whose worst draw is within 10 % of the full identification's (a draw of too few vertices
@@ -28,7 +32,7 @@ from hapticsim.diagrams.common.figures import pyplot, save_png
 from hapticsim.diagrams.common.files import write_atomically
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.devices.delta.grid import reachable_mask
-from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.scenarios.scenario import ForceClamp, load_scenario
 from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings
 from hapticsim.diagrams.studies.evaluation.gravity_compensation import _calibrated, _default_hand, _hand_region
@@ -57,6 +61,11 @@ class ComparisonSettings:
     vertex_counts: tuple = (2, 3, 4, 6, 10, 20, 50, 100)
     draws: int = 5  # random draws per vertex count
     workers: int = 2  # calibration worker processes (unless an executor is given)
+    # The force display (Fig. 12's measure), as `hapticsim experiment force-display` runs it.
+    display_force_N: float = 6.0  # N, the paper's
+    display_start_s: float = 0.2  # s, the force is switched on then
+    display_duration_s: float = 1.0  # s
+    settle_s: float = 0.3  # s after the switch-on before the deviation counts
 
     @classmethod
     def quick(cls) -> "ComparisonSettings":
@@ -102,6 +111,32 @@ def _manipulate(settings, starts, files, progress) -> tuple[dict, dict]:
         results[where]["identified_over_grid_percent"] = 100.0 * (
             results[where]["identified"]["max_z_force_N"] / grid_force - 1.0)
     return results, traces
+
+
+DISPLAY_CASES = ("nominal", "identified", "grid")
+
+
+def force_display(settings, starts, files, progress=None, cases=DISPLAY_CASES) -> dict:
+    """{where: {case: {z, x, y: largest deviation (N)}, worst_N}} of the clamped force display at each of
+    starts {where: position}; files as _scenario takes them."""
+    results = {}
+    for where, start in starts.items():
+        results[where] = {}
+        for case in cases:
+            deviations = {}
+            for axis, name in ((2, "z"), (0, "x"), (1, "y")):
+                if progress:
+                    progress(f"force display {where} the grid, {case}, {settings.display_force_N:g} N along {name} ...")
+                scenario = _scenario(ForceClamp(), start, settings.display_duration_s, case=case, **files)
+                force = np.zeros(3)
+                force[axis] = settings.display_force_N
+                scenario.desired_force, scenario.desired_force_start = force.tolist(), settings.display_start_s
+                log = simulate(f"display-{where}-{case}-{name}", scenario.validate("force display"))
+                after = log.time >= settings.display_start_s + settings.settle_s
+                error = np.linalg.norm(log.signals["sensor_force"] - log.signals["desired_force"], axis=1)
+                deviations[name] = float(error[after].max())
+            results[where][case] = deviations | {"worst_N": max(deviations.values())}
+    return results
 
 
 def vertex_count_curve(device, params, grid, counts, draws: int, seed: int = 0) -> dict:
@@ -169,10 +204,13 @@ def compensation_comparison(out, settings: ComparisonSettings | None = None, pro
         progress(f"identified from {identification.vertices_used} vertices: held-out RMS "
                  f"{identification.cv_rms_torque_Nm:.4f} N*m")
     manipulation, traces = _manipulate(settings, starts, files, progress)
+    display = force_display(settings, starts, files, progress)
     curve = vertex_count_curve(device, params, grid, settings.vertex_counts, settings.draws)
     figures = {"manipulation": str(plot_comparison(manipulation, traces, out / "comparison.png")),
+               "force_display": str(plot_display(display, settings.display_force_N, out / "force_display.png")),
                "vertex_count": str(plot_vertex_count(curve, out / "vertex_count.png"))}
-    return {"identification": identification.to_json(), "manipulation": manipulation, "vertex_count": curve,
+    return {"identification": identification.to_json(), "manipulation": manipulation, "force_display": display,
+            "display_force_N": settings.display_force_N, "vertex_count": curve,
             "grid": str(grid_path), "grid_vertices": grid.valid_count, "spacing_m": spacing,
             "outside_offset_m": list(settings.outside_offset_m), "drawing_errors": DRAWING_ERRORS,
             "files": {k: str(v) for k, v in files.items()}, "figures": figures}
@@ -190,6 +228,23 @@ def plot_comparison(result: dict, traces: dict, path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     np.atleast_1d(axes)[0].set_ylabel("operator's z force (N)")
+    return save_png(fig, path)
+
+
+def plot_display(display: dict, force_N: float, path) -> Path:
+    """The worst deviation of each compensation's force display (over z, x, y), inside and outside the grid."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    width = 0.8 / len(DISPLAY_CASES)
+    for i, case in enumerate(DISPLAY_CASES):
+        worst = [cases[case]["worst_N"] for cases in display.values()]
+        bars = ax.bar(np.arange(len(display)) + (i - 1) * width, worst, width, label=case)
+        ax.bar_label(bars, fmt="%.3f", fontsize=7)
+    ax.set_xticks(np.arange(len(display)), [f"{where} the grid" for where in display])
+    ax.set_ylabel("largest deviation (N)")
+    ax.set_title(f"Force display of {force_N:g} N along z, x and y, clamped")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend()
     return save_png(fig, path)
 
 

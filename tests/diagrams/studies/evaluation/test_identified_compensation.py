@@ -1,6 +1,8 @@
 """The compensation comparison's set-up: refused before any calibration when its paths are not what they
-claim to be (the measured figures are in docs/identification.md: the full run takes minutes)."""
+claim to be; its force display against the statics of the masses the drawing does not know (the measured
+figures are in docs/identification.md: the full run takes minutes)."""
 
+import numpy as np
 import pytest
 
 from hapticsim.diagrams.devices import get_device
@@ -8,7 +10,9 @@ from hapticsim.diagrams.studies.evaluation.identified_compensation import (
     DRAWING_ERRORS,
     ComparisonSettings,
     _drawing,
+    _write_yaml,
     compensation_comparison,
+    force_display,
 )
 
 
@@ -33,3 +37,24 @@ def test_the_drawing_differs_from_the_device_by_its_errors_alone():
     for name, error in DRAWING_ERRORS.items():
         assert getattr(drawing, name) == pytest.approx(getattr(device, name) + error, abs=1e-15)
     assert {f for f in vars(device) if getattr(device, f) != getattr(drawing, f)} == set(DRAWING_ERRORS)
+
+
+def test_the_drawings_force_display_is_off_by_the_weight_it_does_not_know(tmp_path):
+    """Clamped at home, 6 N along z, x and y: with the drawing's model the clamp's force deviates by the
+    platform force of the masses the drawing does not know (the two models' holding forces, from their
+    statics), within 5 %; with the device's own parameters as the identified set, by under a sixth of it
+    (what friction, quantized encoders and the filters leave)."""
+    device = get_device("delta")
+    params = device.load_parameters()
+    home = device.handle_position_at(device.make_model(params), device.home_configuration(params))
+    files = {"drawing": _write_yaml(tmp_path / "drawing.yaml", {k: getattr(_drawing(params), k) for k in DRAWING_ERRORS},
+                                    "the drawing"),
+             "identified": _write_yaml(tmp_path / "device.yaml", {"m_e": params.m_e}, "the device itself"),
+             "grid": tmp_path / "none"}
+    unknown = np.linalg.norm(device.holding_forces(params, home[None])[0]
+                             - device.holding_forces(_drawing(params), home[None])[0])
+    assert 0.3 < unknown < 1.0  # DRAWING_ERRORS' comment: about 0.6 N
+    result = force_display(ComparisonSettings.quick(), {"home": home}, files, cases=("nominal", "identified"))["home"]
+    for axis in "zxy":
+        assert result["nominal"][axis] == pytest.approx(unknown, rel=0.05)
+        assert result["identified"][axis] < unknown / 6
