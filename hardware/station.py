@@ -59,7 +59,8 @@ def make_station(
             driver = StubDriver(initial_angles, backend.encoder_script, backend.loopback_gain)
         else:
             driver = UdpDriver(backend.validate().url, device_id=protocol.device_id_for(device_name),
-                               num_motors=num_motors, connect_timeout_s=backend.connect_timeout_s,
+                               num_motors=num_motors, period=control_period,
+                               connect_timeout_s=backend.connect_timeout_s,
                                lost_limit=backend.lost_limit)
         builder = DiagramBuilder()
         system = builder.AddNamedSystem("driver", DriverStation(driver, num_motors, control_period))

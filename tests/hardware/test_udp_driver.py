@@ -1,6 +1,7 @@
 """UdpDriver against a device played by the test on 127.0.0.1: probe, newest state, counters, COMM_LOSS."""
 
 import socket
+import time
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from hapticsim.hardware.station_contract import contract_ports
 from hapticsim.hardware.udp_driver import LOST_LIMIT, Driver, UdpDriver, parse_device_url
 
 ID = protocol.device_id_for("five-link")
+PERIOD = 0.05  # s: long, so that reads made back to back are told from reads on time on a loaded machine
 
 
 class Device:
@@ -40,7 +42,7 @@ def device():
 
 
 def _connected(device):
-    driver = UdpDriver(device.url, device_id=ID, num_motors=3, connect_timeout_s=1.0)
+    driver = UdpDriver(device.url, device_id=ID, num_motors=3, period=PERIOD, connect_timeout_s=1.0)
     driver._send([0.0, 0.0, 0.0], enable=False, stop=False)  # a probe, for the device to learn its address
     probe = device.command()
     assert not probe.enable and probe.currents == (0.0, 0.0, 0.0)
@@ -89,9 +91,47 @@ def test_lost_limit_periods_in_a_row_are_comm_loss_then_stop_with_zero_currents(
     driver.close()
 
 
+def test_a_state_that_came_late_once_does_not_hide_a_later_loss(device):
+    """Reads on time: one period without a state, then two in the next (the first came late); the states
+    then stop. The loss is counted from its first period: COMM_LOSS after exactly lost_limit reads."""
+    driver = _connected(device)
+    limit = driver._lost_limit
+    driver.read_encoders()
+    time.sleep(PERIOD)
+    assert driver.read_encoders() is None  # no state this period
+    device.state(2, 101)
+    device.state(3, 102)
+    driver.wait_for_state(0.05)
+    time.sleep(PERIOD)
+    assert driver.read_encoders() is not None
+    for _ in range(limit - 1):
+        time.sleep(PERIOD)
+        driver.read_encoders()
+    assert not driver.comm_lost
+    time.sleep(PERIOD)
+    driver.read_encoders()
+    assert driver.comm_lost and driver.counters["longest_loss"] == limit
+    driver.close()
+
+
+def test_a_host_catching_up_finds_the_periods_it_missed_not_lost(device):
+    """Five states wait for a host that stalled; its five reads back to back (catching up) all count as
+    periods with a state; the next, on time, finds none and counts one lost."""
+    driver = _connected(device)
+    driver.read_encoders()
+    for k in range(5):
+        device.state(2 + k, 101 + k)
+    time.sleep(0.05)  # they have arrived
+    assert all(driver.read_encoders() is not None for _ in range(5))
+    assert driver.counters["lost"] == 0 and driver.sample_counter() == 105
+    time.sleep(PERIOD)
+    assert driver.read_encoders() is None and driver.counters["lost"] == 1
+    driver.close()
+
+
 def test_no_answer_is_a_value_error(device):
     with pytest.raises(ValueError, match="no answer from the device"):
-        UdpDriver(device.url, device_id=ID, num_motors=3, connect_timeout_s=0.05).connect()
+        UdpDriver(device.url, device_id=ID, num_motors=3, period=PERIOD, connect_timeout_s=0.05).connect()
 
 
 @pytest.mark.parametrize("url", ["udp://127.0.0.1", "tcp://127.0.0.1:5", "udp://127.0.0.1:0", "udp://:5",
