@@ -89,4 +89,6 @@ def cmd_run(args) -> int:
 def cmd_stall_probe(args) -> int:
     check_outputs(json_path=args.json)
     print(f"pacing an empty loop at 1 kHz for {args.duration:g} s ...", file=sys.stderr, flush=True)
-    return emit(probe_stalls(args.duration, priority=None if args.normal_priority else REALTIME_PRIORITY), args.json)
+    result = probe_stalls(args.duration, priority=None if args.normal_priority else REALTIME_PRIORITY)
+    emit(result, args.json)
+    return 130 if result["interrupted"] else 0

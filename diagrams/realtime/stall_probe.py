@@ -30,16 +30,17 @@ STALL_MS = (5.0, 10.0, 20.0)  # the stall lengths counted; 20 ms is the link's C
 
 def probe_stalls(duration: float, *, priority: int | None = REALTIME_PRIORITY, period: float = PERIOD_S,
                  spin_s: float | None = None, started=None) -> dict:
-    """{longest_period_ms, period_p99_ms, periods_over_ms: {5, 10, 20}, ticks, scheduling} of `duration` s of
-    an empty loop paced at `period` (spin_s: DeadlineClock's, None for its default); started(), if given, is
-    called as the loop starts."""
+    """{longest_period_ms, period_p99_ms, periods_over_ms: {5, 10, 20}, ticks, scheduling, interrupted} of
+    `duration` s of an empty loop paced at `period` (spin_s: DeadlineClock's, None for its default);
+    started(), if given, is called as the loop starts. Ctrl-C ends it early with the figures of the ticks
+    run (NaN before two), `interrupted` true."""
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"the probe's duration must be a positive number of seconds (got {duration})")
     ticks = round(duration / period)
     if ticks < 2:
         raise ValueError(f"the probe needs at least two periods of {period * 1e3:g} ms (got {duration} s)")
     clock = DeadlineClock(period, spin_s=spin_s)
-    collecting = gc.isenabled()
+    collecting, interrupted = gc.isenabled(), False
     gc.disable()
     try:
         with RealtimePriority(priority) as realtime:
@@ -48,13 +49,15 @@ def probe_stalls(duration: float, *, priority: int | None = REALTIME_PRIORITY, p
             clock.set_origin(time.perf_counter())
             for k in range(1, ticks + 1):
                 clock.wait(k)
+    except KeyboardInterrupt:  # the figures of the ticks run so far
+        interrupted = True
     finally:
         if collecting:
             gc.enable()
-    periods = np.diff(clock.starts) * 1e3
+    periods = np.diff(clock.starts) * 1e3 if len(clock.starts) > 1 else np.full(1, np.nan)
     return {"longest_period_ms": float(periods.max()), "period_p99_ms": float(np.percentile(periods, 99)),
             "periods_over_ms": {f"{limit:g}": int(np.count_nonzero(periods > limit)) for limit in STALL_MS},
-            "ticks": ticks, "scheduling": realtime.granted}
+            "ticks": len(clock.starts), "scheduling": realtime.granted, "interrupted": interrupted}
 
 
 BESIDE_PRIORITY = REALTIME_PRIORITY - 5  # below the loops it watches: it never delays them, only waits on them
