@@ -39,7 +39,7 @@ from hapticsim.systems.control.safety_supervisor import SafetySupervisor
 DESIRED_FORCE = "desired_force"
 FAULT = "fault"
 SAFETY_ENABLE = "safety_enable"  # (1,) a rising edge above 0.5 enables (from DISABLED or a cleared FAULT)
-SAFETY_STOP = "safety_stop"  # (1,) above 0.5: a SOFTWARE fault
+SAFETY_STOP = "safety_stop"  # (1,) above 0.5: a SOFTWARE fault (a FaultCause's code from 2 up: that cause)
 SAFETY_OUTPUTS = ("safety_state", "safety_cause", "force_scale")  # the supervisor's state, cause, scale
 # A device that names no limits of its own gets these (N, m/s); see docs/safety.md.
 DEFAULT_FORCE_LIMIT_N = 30.0

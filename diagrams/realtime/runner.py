@@ -55,8 +55,9 @@ class LinkGuard(LeafSystem):
         - safety_enable
         - safety_stop
 
-    Passes the readings and the desired force through; safety_enable is 1; safety_stop (1,) becomes 1
-    at the first period after the driver declared COMM_LOSS, and stays.
+    Passes the readings and the desired force through; safety_enable is 1; safety_stop (1,) becomes
+    COMM_LOSS's code at the first period after the driver declared COMM_LOSS, and stays: the supervisor
+    latches that cause (a stop that names a cause).
     """
 
     def __init__(self, num_motors: int, period: float):
@@ -74,7 +75,7 @@ class LinkGuard(LeafSystem):
 
     def _update(self, context, discrete_state):
         if self.driver is not None and self.driver.comm_lost:
-            discrete_state.set_value(0, [1.0])
+            discrete_state.set_value(0, [float(FaultCause.COMM_LOSS)])
 
 
 @dataclass
@@ -178,9 +179,6 @@ def run_realtime(name: str, scenario: Scenario, url: str | None = None, *, durat
             driver.close()
     log.interrupted = ended == "interrupted"
     safety = safety_summary(log.time, log.signals)
-    if pacer.comm_loss_time is not None and (safety["fault_time_s"] is None or safety["cause"] == "SOFTWARE"
-                                             or pacer.comm_loss_time <= safety["fault_time_s"]):
-        safety["cause"] = FaultCause.COMM_LOSS.name
     return RealtimeRun(log, pacing, ended, timing_summary(pacer.clock.starts, pacer.clock.deadlines, pacer.period),
                        driver.summary(), safety, realtime.granted, pacer.comm_loss_time)
 

@@ -61,6 +61,9 @@ _ACTIVE = (float(SafetyState.ENABLING), float(SafetyState.ENABLED))
 # The members as module constants: an Enum class attribute lookup costs microseconds at 1 kHz.
 _ENABLING, _ENABLED, _FAULTED = float(SafetyState.ENABLING), float(SafetyState.ENABLED), float(SafetyState.FAULT)
 _NONE, _NAN, _VELOCITY, _WATCHDOG = 0.0, float(FaultCause.NAN), float(FaultCause.VELOCITY), float(FaultCause.WATCHDOG)
+_SOFTWARE = float(FaultCause.SOFTWARE)
+# The causes a stop may name (a NaN is the inputs' own, not a stop's).
+_STOP_CAUSES = frozenset(float(c) for c in FaultCause if c >= FaultCause.FORCE)
 _INPUTS = ("rendering_torque", "compensation_torque", "desired_force", "joint_angle", "joint_velocity")
 _OPTIONAL = ("encoder_sample", "enable", "stop", "reading_ok", "handle_speed")
 
@@ -98,7 +101,8 @@ class SafetySupervisor(Diagram):
     rendering_torque: (n,) N*m, T(theta) F. compensation_torque: (n,) N*m, the compensators' sum.
     desired_force: (3,) N, F. joint_angle: (n,) rad. joint_velocity: (n,) rad/s (filtered).
     encoder_sample: (1,) count, a number that changes with every new encoder reading. enable, stop:
-    (1,) each, on above 0.5. reading_ok: (1,) below 0.5 for a reading the model cannot take
+    (1,) each, on above 0.5; a stop whose value is a FaultCause's code from 2 up latches that cause (the
+    link's guard stops with COMM_LOSS), any other stop SOFTWARE. reading_ok: (1,) below 0.5 for a reading the model cannot take
     (ReadingGuard's). An optional input left unconnected is off (no watchdog, no enable, no stop, every
     reading ok). handle_speed: (1,) m/s, the handle's speed (unconnected: no speed check).
 
@@ -233,7 +237,7 @@ class SupervisorLogic(LeafSystem):
 
     Inputs instant_cause (1, the command law's), desired_force (3, N) and the supervisor's optional
     encoder_sample, enable, stop, reading_ok and handle_speed. Outputs machine (the discrete state, in
-    the layout of supervisor_law) and flags (2: stop on, reading rejected), which the command law
+    the layout of supervisor_law) and flags (2: the stop's cause, 0 for none; reading rejected), which the command law
     reads so that a stop or a bad reading zeroes the torque in the same tick. flags depends on stop
     and reading_ok alone, so that it is recomputed only when one of them changes; the encoder
     sample, which changes every tick, is read by the update alone (a non-finite one latches NAN).
@@ -258,7 +262,14 @@ class SupervisorLogic(LeafSystem):
 
     def _calc_flags(self, context, output):
         rejected = self._reading_ok.HasValue(context) and not self._reading_ok.Eval(context)[0] > 0.5
-        output.SetFromVector([1.0 if self._on(self._stop, context) else 0.0, 1.0 if rejected else 0.0])
+        output.SetFromVector([self._stop_cause(context), 1.0 if rejected else 0.0])
+
+    def _stop_cause(self, context) -> float:
+        """The stop's cause: 0 when off, the stop's value when it is a cause's code from 2 up, else SOFTWARE."""
+        if not self._on(self._stop, context):
+            return _NONE
+        value = self._stop.Eval(context)[0]
+        return value if value in _STOP_CAUSES else _SOFTWARE
 
     def _latched_cause(self, context, x) -> float:
         """This tick's cause, updating the watchdog's count in x."""

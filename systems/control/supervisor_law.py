@@ -24,7 +24,7 @@ _DBL_MAX = sys.float_info.max
 STATE, CAUSE, RAMP, CALM, LAST_SAMPLE, STALE, LAST_ENABLE = range(7)
 MACHINE_SIZE = 7
 _ENABLING, _ENABLED, _FAULT = 1.0, 2.0, 3.0  # SafetyState values
-_NAN, _FORCE, _SOFTWARE, _ENCODER = 1.0, 2.0, 5.0, 6.0  # FaultCause values
+_NAN, _FORCE, _ENCODER = 1.0, 2.0, 6.0  # FaultCause values (a stop brings its own, SupervisorLogic._stop_cause)
 
 
 @dataclass
@@ -36,7 +36,7 @@ class LawInputs:
     force: np.ndarray  # (3,) F
     angle: np.ndarray  # (n,)
     velocity: np.ndarray  # (n,)
-    flags: np.ndarray  # (2,) stop on, reading rejected (SupervisorLogic's)
+    flags: np.ndarray  # (2,) the stop's cause (0: none), reading rejected (SupervisorLogic's)
     machine: np.ndarray  # (MACHINE_SIZE,)
 
     @staticmethod
@@ -93,7 +93,7 @@ def gate_law(u: LawInputs, force_limit: float, force_fault_limit: float):
     instant = symbolic.if_then_else(
         symbolic.logical_not(finite), _NAN,
         symbolic.if_then_else(u.flags[1] > 0.5, _ENCODER, symbolic.if_then_else(
-            u.flags[0] > 0.5, _SOFTWARE, symbolic.if_then_else(magnitude > force_fault_limit, _FORCE, 0.0))))
+            u.flags[0] > 0.5, u.flags[0], symbolic.if_then_else(magnitude > force_fault_limit, _FORCE, 0.0))))
     state = u.machine[STATE]
     ramp = symbolic.if_then_else(state == _ENABLING, u.machine[RAMP], 1.0)
     active = symbolic.logical_or(state == _ENABLING, state == _ENABLED)

@@ -160,6 +160,19 @@ def test_the_stop_input_is_a_software_fault_at_once():
     assert state(system, context) == (SafetyState.FAULT, FaultCause.SOFTWARE)
 
 
+@pytest.mark.parametrize("value, cause", [(1.0, FaultCause.SOFTWARE), (float(FaultCause.COMM_LOSS), FaultCause.COMM_LOSS),
+                                          (float(FaultCause.WATCHDOG), FaultCause.WATCHDOG), (1.5, FaultCause.SOFTWARE),
+                                          (float(FaultCause.NAN), FaultCause.SOFTWARE), (99.0, FaultCause.SOFTWARE)])
+def test_a_stop_that_names_a_cause_latches_it(value, cause):
+    """The link's guard stops with COMM_LOSS's code, and the supervisor latches COMM_LOSS; a plain stop (1),
+    a value that is no cause's code, or NAN's (a stop is not a non-finite input), latch SOFTWARE."""
+    system, context, simulator = make()
+    fix(system, context, force=[1.0, 0.0, 0.0], stop=value)
+    np.testing.assert_array_equal(out(system, context, "joint_torque"), np.zeros(3))
+    step(simulator)
+    assert state(system, context) == (SafetyState.FAULT, cause)
+
+
 def test_a_reading_the_model_rejects_is_an_encoder_fault_at_once():
     system, context, simulator = make()
     fix(system, context, force=[1.0, 0.0, 0.0], reading_ok=1.0)
