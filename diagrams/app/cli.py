@@ -28,6 +28,8 @@ from hapticsim.diagrams.app.study_commands import (
 from hapticsim.diagrams.common.reference import DELTA
 from hapticsim.diagrams.devices import DEVICES
 
+PARAMS_HELP = "YAML parameter file overriding the defaults, or a built-in set: paper-fit (docs/paper_fit.md)"
+
 # A value that starts like a negative number: -0.2,0.6,-0.1 (a vector flag), -5, -.5, -1e6, -inf.
 _NEGATIVE_VALUE = re.compile(r"-(\.?\d|inf|nan)", re.IGNORECASE)
 
@@ -86,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("--p", help="delta: platform position X,Y,Z in m (default: home)")
     inspect.add_argument("--passive", choices=("on", "off"),
                          help="delta: with the counterweight mechanism's constant upward force (default off)")
-    inspect.add_argument("--params", help="YAML parameter file overriding the defaults")
+    inspect.add_argument("--params", help=PARAMS_HELP)
     inspect.add_argument("--json", action="store_true", help="print one JSON object")
     inspect.set_defaults(run=cmd_inspect)
 
@@ -96,7 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     view = commands.add_parser("view", help="show the mechanism in Meshcat, with angle sliders")
     view.add_argument("device", choices=DEVICES)
-    view.add_argument("--params", help="YAML parameter file overriding the defaults")
+    view.add_argument("--params", help=PARAMS_HELP)
     view.add_argument("--duration", type=seconds, help="close after this many seconds (default: Ctrl-C)")
     view.set_defaults(run=cmd_view)
 
@@ -116,7 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     evaluate = commands.add_parser("evaluate", help="workspace, maximum force, bandwidth and resolution of a device")
     evaluate.add_argument("device", choices=("five-link",))
-    evaluate.add_argument("--params", help="YAML parameter file overriding the defaults")
+    evaluate.add_argument("--params", help=PARAMS_HELP)
     evaluate.add_argument("--json", help="also write the results here")
     evaluate.add_argument("--out", help="directory for the figures (default: out/evaluate)")
     evaluate.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
@@ -135,6 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--json", help="also write the results here")
     experiment.add_argument("--out", help="directory for the figures (default: out/NAME)")
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
+    experiment.add_argument("--params", help="parasitic-force, gravity-compensation, force-display: the device's "
+                            "parameter file, or a built-in set (paper-fit)")
     experiment.add_argument("--grid", help="delta experiments: the passive-fitted calibration grid for the combined "
                             "compensation (default: calibrate the region the experiment uses)")
     experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2); "
@@ -160,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     optimize = commands.add_parser("optimize-passive",
                                    help="multi-objective GA for passive gravity compensation (counterweights)")
     optimize.add_argument("device", choices=DEVICES)
-    optimize.add_argument("--params", help="YAML parameter file overriding the defaults")
+    optimize.add_argument("--params", help=PARAMS_HELP)
     optimize.add_argument("--json", help="also write the results here")
     optimize.add_argument("--out", help="directory for the figures (default: out/optimize-passive-DEVICE)")
     optimize.add_argument("--seed", type=int, default=0, help="the GA's random seed")
@@ -175,7 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate.add_argument("--method", choices=("model", "procedure"), default="model",
                            help="model: a static solve per vertex; procedure: drive the simulated device to "
                            "each vertex, hold it and record the motor torques (default: model)")
-    calibrate.add_argument("--params", help="YAML parameter file overriding the defaults")
+    calibrate.add_argument("--params", help=PARAMS_HELP)
     calibrate.add_argument("--out", help="grid file to write (default: out/DEVICE-grid-Dmm.npz); a model grid "
                            "there is replaced, a procedure calibration (an hour's work) only with --overwrite")
     calibrate.add_argument("--passive", choices=("on", "off"),
@@ -204,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     study = commands.add_parser("grid-study", help="largest interpolation error against grid spacing (Fig. 8)")
     study.add_argument("device", choices=DEVICES)
-    study.add_argument("--params", help="YAML parameter file overriding the defaults")
+    study.add_argument("--params", help=PARAMS_HELP)
     study.add_argument("--spacings", help="comma-separated spacings in m (default 0.005 to 0.04 for the delta, "
                        "0.01 to 0.06 for the five-link device)")
     study.add_argument("--json", help="also write the results here")

@@ -72,11 +72,12 @@ def cmd_experiment(args) -> int:
         return _identified_compensation(args)
     refuse_given(args, ["grid", "dask"], "the delta experiments")
     refuse_given(args, ["workers"], "the delta experiments, identified-compensation and z-width")
+    get_device("five-link").load_parameters(args.params)  # refuse a bad file before any work
     out = args.out or "out/parasitic-force"
     check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out,
-                                 progress=Progress())
+                                 progress=Progress(), parameters=args.params or "")
     return emit(result, args.json)
 
 
@@ -84,6 +85,7 @@ def _z_width(args) -> int:
     if args.device is None:
         raise ValueError("experiment z-width needs a device: hapticsim experiment z-width five-link|delta")
     refuse_given(args, ["grid", "dask"], "the delta experiments")
+    refuse_given(args, ["params"], "parasitic-force and the delta experiments")
     check_workers(args)
     settings = ZWidthSettings.quick() if args.quick else ZWidthSettings()
     if args.workers is not None:
@@ -110,6 +112,9 @@ def _delta_experiment(args) -> int:
     check_workers(args)
     if args.workers is not None:
         settings.workers = args.workers
+    if args.params:
+        get_device("delta").load_parameters(args.params)  # refuse a bad file before any work
+        settings.parameters = args.params
     if args.grid:
         load_grid_warning(args.grid, device="delta")  # a clear error now rather than after the calibrations
     out = args.out or f"out/{args.name}"
@@ -123,6 +128,7 @@ def _delta_experiment(args) -> int:
 
 def _identified_compensation(args) -> int:
     refuse_given(args, ["grid"], "the gravity-compensation and force-display experiments (this one calibrates its own)")
+    refuse_given(args, ["params"], "parasitic-force and the delta experiments")
     settings = comparison.ComparisonSettings.quick() if args.quick else comparison.ComparisonSettings()
     check_workers(args)
     if args.workers is not None:

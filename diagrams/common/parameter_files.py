@@ -2,8 +2,15 @@
 
 Every device keeps its numbers in a YAML file beside its parameters module and a dataclass with no
 numbers of its own (and a validate(source) method); this is the one loader they share.
+
+Built-in parameter sets. A device may ship named sets beside its defaults (a YAML file in its package
+that overrides some of the defaults, as a user's file does: `paper-fit`, docs/paper_fit.md). Wherever a
+parameter file is taken (`--params`, a scenario's `parameters:`), such a name is taken as well and resolved
+here, by resolve_parameter_path; a file of the same name in the working directory is given as
+`./paper-fit`.
 """
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
@@ -24,16 +31,29 @@ def unregister_parameter_schema(device: str) -> None:
     _SCHEMAS.pop(device, None)
 
 
-def load_parameters(schema, defaults_text: str, path: str | Path | None = None):
+def resolve_parameter_path(path: str | Path, named: Mapping[str, Path] | None = None) -> Path:
+    """The file of a built-in parameter set if path is one of the names in named, else path as a Path."""
+    if isinstance(path, str) and named:
+        if path in named:
+            return Path(named[path])
+        if not Path(path).exists() and Path(path).name == path and not Path(path).suffix:
+            raise InputFileError(f"no parameter file or built-in parameter set named {path!r} "
+                                 f"(built-in sets: {', '.join(named)})")
+    return Path(path)
+
+
+def load_parameters(schema, defaults_text: str, path: str | Path | None = None,
+                    named: Mapping[str, Path] | None = None):
     """schema loaded from defaults_text (every field required), overridden by the file at path, validated.
 
+    path may also be the name of one of the device's built-in sets: named maps each name to its file.
     A missing, empty or malformed file, an unknown key, a value of the wrong kind, or another device's
     parameter file is an InputFileError naming the file (and the key and its line).
     """
     defaults = yaml_load_typed(schema=schema, data=defaults_text, allow_schema_with_no_yaml=False)
-    if path is None:
+    if path is None or path == "":
         return defaults.validate("default parameters")
-    path = Path(path)
+    path = resolve_parameter_path(path, named)
     text, node = read_yaml_mapping(path, "parameter file")
     _refuse_another_devices_file(node, schema, path)
     check_against_schema(node, schema, path)

@@ -189,6 +189,8 @@ class FiveLinkParameters:
 
 
 DEFAULT_PARAMETERS_RESOURCE = "default_parameters.yaml"
+# The built-in parameter sets beside the defaults, by the name --params takes (docs/paper_fit.md).
+NAMED_PARAMETER_RESOURCES = {"paper-fit": "paper_fit_parameters.yaml"}
 
 
 def default_parameters_text() -> str:
@@ -196,6 +198,13 @@ def default_parameters_text() -> str:
     return resources.files(__package__).joinpath(DEFAULT_PARAMETERS_RESOURCE).read_text()
 
 
+def named_parameter_sets() -> dict[str, Path]:
+    """The built-in parameter sets: name -> the packaged file (a partial file over the defaults)."""
+    return {name: Path(str(resources.files(__package__).joinpath(resource)))
+            for name, resource in NAMED_PARAMETER_RESOURCES.items()}
+
+
 def load_five_link_parameters(path: str | Path | None = None) -> FiveLinkParameters:
-    """Default parameters, overridden by the YAML file at `path` if given; validated."""
-    return load_parameters(FiveLinkParameters, default_parameters_text(), path)
+    """Default parameters, overridden by the YAML file at `path` (or the built-in set of that name, as
+    "paper-fit") if given; validated."""
+    return load_parameters(FiveLinkParameters, default_parameters_text(), path, named_parameter_sets())

@@ -88,6 +88,9 @@ class ExperimentSettings:
     display_duration_s: float = 1.0  # s
     settle_s: float = 0.3  # s after the switch-on before the deviation counts
     workers: int = 2  # calibration worker processes (unless the experiment is given an executor)
+    # The device's parameter file, or a built-in set's name ("paper-fit"); "" for the defaults. The simulated
+    # device, its controller's model and every calibration use it.
+    parameters: str = ""
 
     @classmethod
     def quick(cls) -> "ExperimentSettings":
@@ -116,7 +119,7 @@ def _calibrated(path: Path, spacing, settings: ExperimentSettings, *, passive: b
 
     executor: a concurrent.futures.Executor (a Dask cluster's) to run it on instead of settings.workers.
     """
-    params = load_delta_parameters()
+    params = load_delta_parameters(settings.parameters or None)
     progress = _counting(progress, f"procedure calibration {path.name}")
     kwargs = dict(settings=settings.procedure, passive=passive, workers=settings.workers, executor=executor,
                   region=region)
@@ -135,7 +138,7 @@ def max_torque_comparison(out: Path, settings: ExperimentSettings, progress=None
     per_vertex = {case: np.abs(grid.torques_Nm[both]).max(axis=1) for case, grid in grids.items()}
     peak = {case: float(values.max()) for case, values in per_vertex.items()}
     # The statics at the paper's 20 mm, for comparison: what the coarse calibrated grid should approach.
-    params = load_delta_parameters()
+    params = load_delta_parameters(settings.parameters or None)
     f_n = PassiveDesign.from_counterweight(params.counterweight_mass, params.leverage, params.g).f_n
     reach = workspace_grid(params, DEFAULT_SPACING_M)
     statics_none = float(np.abs(compensated_motor_torques(params, reach, 0.0)).max())
@@ -162,16 +165,18 @@ def _hand_region(params, hand, duration, spacing):
 def combined_grid(out: Path, settings: ExperimentSettings, progress=None, executor=None) -> Path:
     """The procedure grid (mechanism fitted) over the hand's region: the residual gravity of (b), (c)."""
     spacing = settings.grid_spacing_m
-    region, _, _ = _hand_region(load_delta_parameters(), settings.hand, settings.manipulation_s, spacing)
+    params = load_delta_parameters(settings.parameters or None)
+    region, _, _ = _hand_region(params, settings.hand, settings.manipulation_s, spacing)
     path = out / f"combined-grid-{round(1000 * spacing)}mm.npz"
     _calibrated(path, spacing, settings, passive=True, region=region, progress=progress, executor=executor)
     return path
 
 
-def _delta_scenario(test_bed, *, passive: bool, grid: Path | None, duration: float):
+def _delta_scenario(test_bed, *, passive: bool, grid: Path | None, duration: float, parameters: str = ""):
 
     _, scenario = load_scenario("delta-hold")
     scenario = copy.deepcopy(scenario)
+    scenario.parameters = parameters
     scenario.test_bed = test_bed
     scenario.passive_compensation = passive
     scenario.duration = duration
@@ -186,8 +191,9 @@ MANIPULATION_CASES = {"none": (False, False), "passive": (True, False), "combine
 def manipulation(grid: Path, settings: ExperimentSettings, progress=None) -> dict:
     """(b): the largest z force the operator's hand applies along its random path, per case."""
     hand = settings.hand
-    _, home, path = _hand_region(load_delta_parameters(), hand, settings.manipulation_s, settings.grid_spacing_m)
-    ok, _ = reachable_mask(load_delta_parameters(), path)
+    params = load_delta_parameters(settings.parameters or None)
+    _, home, path = _hand_region(params, hand, settings.manipulation_s, settings.grid_spacing_m)
+    ok, _ = reachable_mask(params, path)
     if not ok.all():
         raise ValueError(f"the operator's path leaves the workspace at {path[~ok][0].tolist()} m: "
                              "use a smaller amplitude")
@@ -196,7 +202,7 @@ def manipulation(grid: Path, settings: ExperimentSettings, progress=None) -> dic
         if progress:
             progress(f"operator manipulation, {case} compensation ({settings.manipulation_s:g} s) ...")
         scenario = _delta_scenario(hand, passive=passive, grid=grid if active else None,
-                                   duration=settings.manipulation_s)
+                                   duration=settings.manipulation_s, parameters=settings.parameters)
         scenario.initial_position = home.tolist()
         log = simulate(f"manipulation-{case}", scenario)
         hand_force = -log.signals["sensor_force"]  # the hand's force on the handle
@@ -220,7 +226,7 @@ def manipulation(grid: Path, settings: ExperimentSettings, progress=None) -> dic
 
 def force_display(grid: Path, settings: ExperimentSettings, progress=None) -> dict:
     """(c): 6 N desired along z, x, y at home, clamped, with combined compensation; the largest deviation."""
-    params = load_delta_parameters()
+    params = load_delta_parameters(settings.parameters or None)
     position = home_position(params) + np.asarray(settings.display_offset_m, dtype=float)
     ok, _ = reachable_mask(params, position[None])
     if not ok[0]:
@@ -229,7 +235,8 @@ def force_display(grid: Path, settings: ExperimentSettings, progress=None) -> di
     for axis, name in ((2, "z"), (0, "x"), (1, "y")):
         if progress:
             progress(f"force display, {settings.display_force_N:g} N along {name} ...")
-        scenario = _delta_scenario(ForceClamp(), passive=True, grid=grid, duration=settings.display_duration_s)
+        scenario = _delta_scenario(ForceClamp(), passive=True, grid=grid, duration=settings.display_duration_s,
+                                   parameters=settings.parameters)
         scenario.initial_position = position.tolist()
         force = np.zeros(3)
         force[axis] = settings.display_force_N

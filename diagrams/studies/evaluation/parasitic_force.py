@@ -117,6 +117,7 @@ def _settings(base: Scenario, end: float, cases, sweep_case: str) -> dict:
     windows = stage_windows(base.test_bed)
     return {
         "scenario": SCENARIO,
+        "parameters": base.parameters,
         "duration_s": end,
         "initial_q_rad": list(base.initial_q),
         "stage": _stage_settings(base, end),
@@ -189,6 +190,7 @@ def run_parasitic_force(
     progress: Callable[[str], None] | None = None,
     logs: dict | None = None,
     out_dir=None,
+    parameters: str = "",
 ) -> dict:
     """The parasitic-force experiment (Figs. 9, 10) on the built-in scenario `five-link-parasitic-force`.
 
@@ -201,6 +203,7 @@ def run_parasitic_force(
     too short for is None. progress(line), if given, is called before each run; logs, if a dict, receives
     each case's SimulationLog by case name (for plot_parasitic_force). With out_dir, the figures are
     written there (FIGURE_CASES, FIGURE_SWEEP) and the result gains "figures": {caption: path}.
+    parameters: the device's parameter file or built-in set ("paper-fit"); "" for the scenario's.
     """
     unknown = [case for case in (*cases, sweep_case) if case not in CASES]
     if unknown:
@@ -209,6 +212,8 @@ def run_parasitic_force(
         raise ValueError(f"duration must be positive (got {duration} s)")
     started = time.perf_counter()
     name, base = load_scenario(SCENARIO)
+    if parameters:
+        base = dataclasses.replace(base, parameters=str(parameters))
     end = base.duration if duration is None else float(duration)
     runs = _Runs(name, base, end, len(cases) + len(cutoffs_hz), progress)
     if logs is None and out_dir is not None:
