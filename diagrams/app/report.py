@@ -11,6 +11,7 @@ import html
 from pathlib import Path
 
 from hapticsim.diagrams.app.progress import Progress
+from hapticsim.diagrams.app.report_paper_fit import PAPER_FIT_NOTES, paper_fit_results, with_paper_fit_column
 from hapticsim.diagrams.app.report_rendering import rendering_section
 from hapticsim.diagrams.common.files import write_atomically, write_json
 from hapticsim.diagrams.common.grid_file import load_grid
@@ -153,6 +154,9 @@ DELTA_ACTIVE_NOTES = [
 
 
 def _section(title: str, reference: str, rows, notes, figures: dict[str, str]) -> str:
+    """rows of four cells (quantity, paper, hapticsim, how), or five with the paper-fit column before how."""
+    columns = ["Quantity", "Paper", "hapticsim"] + (["paper-fit"] if rows and len(rows[0]) == 5 else []) + ["How"]
+    header = "".join(f"<th>{html.escape(column)}</th>" for column in columns)
     table = "\n".join(
         "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>" for row in rows
     )
@@ -164,7 +168,7 @@ def _section(title: str, reference: str, rows, notes, figures: dict[str, str]) -
     note_items = "\n".join(f"<li>{html.escape(n)}</li>" for n in notes)
     return f"""<h2>{html.escape(title)}</h2>
 <p>Reference: <em>{html.escape(reference)}</em>.</p>
-<table><tr><th>Quantity</th><th>Paper</th><th>hapticsim</th><th>How</th></tr>
+<table><tr>{header}</tr>
 {table}
 </table>
 <ul>{note_items}</ul>
@@ -199,7 +203,10 @@ figcaption {{ font-size: 90%; color: #555; }}
 <h1>hapticsim beside the papers</h1>
 {banner}
 <p>Numbers in the hapticsim column come from the built-in device parameters (<code>hapticsim params
-five-link</code>, <code>hapticsim params delta</code>); all of them are in <code>report.json</code>.</p>
+five-link</code>, <code>hapticsim params delta</code>); those in the paper-fit column from the built-in
+<code>paper-fit</code> sets (<code>--params paper-fit</code>: the parameters the papers do not print, fitted
+within physical bounds to the figures they do print; docs/paper_fit.md), always at quick settings. All of them
+are in <code>report.json</code> (the paper-fit ones under <code>"paper_fit"</code>).</p>
 {body}
 </body></html>
 """
@@ -227,6 +234,38 @@ def identification_section(out: Path, gravity: dict) -> str:
     notes = ["The papers identify nothing; the built-in parameters are the truth the identification should find "
              "(docs/identification.md). `hapticsim identify delta GRID` does the same for any grid."]
     return _section("Delta-like device: gravity identified from the calibrations", DELTA_TITLE, rows, notes, {})
+
+
+def names(figures):
+    return {caption: Path(path).name for caption, path in figures.items()}
+
+
+def _tables(own: dict, fitted: dict, figures: dict, vertices: int) -> list[str]:
+    """The three tables of the papers' figures, each with the paper-fit column beside the report's own."""
+    def rows(function, *keys):
+        return function(*(own[key] for key in keys)), function(*(fitted[key] for key in keys))
+
+    five_link = with_paper_fit_column(*rows(comparison_rows, "evaluation", "parasitic_force"))
+    delta_passive = with_paper_fit_column(*rows(delta_passive_rows, "delta_passive"))
+    studies = own["grid_study"]
+    active = with_paper_fit_column(
+        delta_active_rows(studies["delta"], studies["five-link"], own["gravity_compensation"], own["force_display"]),
+        delta_active_rows(fitted["grid_study"]["delta"], studies["five-link"], fitted["gravity_compensation"],
+                          fitted["force_display"]),
+        skip={1})  # the five-link grid study: not a paper's figure
+    return [
+        _section("Five-link device", FIVE_LINK_TITLE, five_link, REPORT_NOTES + PAPER_FIT_NOTES["five-link"],
+                 figures["five-link"]),
+        _section("Delta-like device: passive gravity compensation", DELTA_TITLE, delta_passive,
+                 [f"Workspace: {vertices} vertices on a 20 mm grid (paper: {DELTA['grid_vertices'].value}). "
+                  "The paper prints no "
+                  "dimensions or masses; every delta parameter is chosen (diagrams/devices/delta/default_parameters.yaml).",
+                  "The mechanism's own mass is not in this statics: the paper has the pantographs balanced by "
+                  "their own weight."] + PAPER_FIT_NOTES["delta"],
+                 figures["delta"]),
+        _section("Delta-like device: calibration-based gravity compensation", DELTA_TITLE, active,
+                 DELTA_ACTIVE_NOTES, figures["active"]),
+    ]
 
 
 def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None,
@@ -272,30 +311,17 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
         "Force display with combined compensation (Fig. 12)": display["figures"]["force_display"],
     }
 
-    def names(figures):
-        return {caption: Path(path).name for caption, path in figures.items()}
-
-    sections = [
-        _section("Five-link device", FIVE_LINK_TITLE, comparison_rows(evaluation, parasitic), REPORT_NOTES,
-                 names(five_link_figures)),
-        _section("Delta-like device: passive gravity compensation", DELTA_TITLE, delta_passive_rows(optimization),
-                 [f"Workspace: {grid.count} vertices on a 20 mm grid (paper: {DELTA['grid_vertices'].value}). "
-                  "The paper prints no "
-                  "dimensions or masses; every delta parameter is chosen (diagrams/devices/delta/default_parameters.yaml).",
-                  "The mechanism's own mass is not in this statics: the paper has the pantographs balanced by "
-                  "their own weight."],
-                 names(delta_figures)),
-        _section("Delta-like device: calibration-based gravity compensation", DELTA_TITLE,
-                 delta_active_rows(study_delta, study_five_link, gravity, display), DELTA_ACTIVE_NOTES,
-                 {caption: str(Path(path).relative_to(out)) for caption, path in active_figures.items()}),
-    ]
+    figures = {"five-link": names(five_link_figures), "delta": names(delta_figures),
+               "active": {caption: str(Path(path).relative_to(out)) for caption, path in active_figures.items()}}
+    results = {"evaluation": evaluation, "parasitic_force": parasitic, "delta_passive": optimization,
+               "grid_study": {"delta": study_delta, "five-link": study_five_link},
+               "gravity_compensation": gravity, "force_display": display}
+    fitted = paper_fit_results(out, progress, workers=experiments.workers)
+    sections = _tables(results, fitted, figures, grid.count)
     sections.append(rendering_section(out, progress))
-    write_json(out / "report.json", {"evaluation": evaluation, "parasitic_force": parasitic,
-                                     "delta_passive": optimization,
-                                     "grid_study": {"delta": study_delta, "five-link": study_five_link},
-                                     "gravity_compensation": gravity, "force_display": display,
-                                     "settings": {"quick": quick, "evaluation": dataclasses.asdict(settings),
-                                                  "experiments": dataclasses.asdict(experiments)}})
+    write_json(out / "report.json", results | {
+        "paper_fit": fitted, "settings": {"quick": quick, "evaluation": dataclasses.asdict(settings),
+                                          "experiments": dataclasses.asdict(experiments)}})
     sections.append(identification_section(out, gravity))
     page = render_html(sections, quick=quick)
     path = write_atomically(out / "index.html", lambda tmp: tmp.write_text(page))
