@@ -9,6 +9,7 @@ from cli import run_cli, run_installed
 from images import ink_on_border
 
 from hapticsim.diagrams.app.report import render_html
+from hapticsim.diagrams.common.reference import DELTA
 
 
 def hapticsim(*args):
@@ -162,3 +163,20 @@ def test_report_identifies_the_delta_gravity_from_its_own_calibrations(report_di
         assert result["rank"] == len(result["base_parameters"]) == 3
         assert 0 < result["cv_rms_torque_Nm"] < 0.012
     assert [r["passive_compensation"] for r in results.values()] == [False, True, True]
+
+
+def test_report_sets_the_paper_fit_column_beside_its_own(report_dir):
+    """The papers' tables gain a paper-fit column (the same figures with --params paper-fit, quick settings);
+    the figures the fit cannot reach are said why on the page, and report.json holds the column's results."""
+    page = (report_dir / "index.html").read_text()
+    assert page.count("<th>paper-fit</th>") == 3
+    assert "driven differentially" in page or "differential drive" in page
+    assert "0.32 kg g / 2 = 1.57 N" in page and "not recomputed" in page
+    fitted = json.loads((report_dir / "report.json").read_text())["paper_fit"]
+    assert fitted["settings"] == fitted["settings"] | {"quick": True, "parameters": "paper-fit"}
+    # The prototype's counterweight at leverage 2 (eq. (12)): the paper-fit set leaves the mechanism as printed.
+    f_n = DELTA["counterweight_kg"].value * 9.81 / 2
+    assert fitted["gravity_compensation"]["max_torques"]["passive_force_N"] == pytest.approx(f_n)
+    # The fit moves the delta's passive optimum to the paper's (Fig. 5), within 15 %.
+    paper = DELTA["passive_f_n_N"].value
+    assert abs(fitted["delta_passive"]["chosen"]["f_n_N"] - paper) <= 0.15 * paper

@@ -15,6 +15,7 @@ from hapticsim.diagrams.devices.delta import parameters as delta_parameters
 from hapticsim.diagrams.devices.delta.grid import DEFAULT_SPACING_M, workspace_grid
 from hapticsim.diagrams.devices.delta.passive import torque_response
 from hapticsim.diagrams.devices.five_link import parameters as five_link_parameters
+from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
 
 SETS = {"five-link": five_link_parameters, "delta": delta_parameters}
 # `key: value  # unit [fit] FIGURE [bounds LOW, HIGH] why`
@@ -69,8 +70,19 @@ def test_an_unknown_name_is_refused_naming_the_built_in_sets():
 def test_the_command_line_takes_the_name_wherever_it_takes_a_parameter_file():
     result = run_cli("inspect", "delta", "--params", "paper-fit", "--json")
     assert result.returncode == 0, result.stderr
+    for experiment in ("parasitic-force", "gravity-compensation"):  # refused before any work
+        result = run_cli("experiment", experiment, "--params", "paper-fits")
+        assert result.returncode == 2 and "built-in sets: paper-fit" in result.stderr
     result = run_cli("experiment", "z-width", "delta", "--params", "paper-fit")
     assert result.returncode == 2 and "--params applies only to" in result.stderr
+
+
+def test_the_parasitic_experiment_runs_the_paper_fit_device():
+    """The lighter paper-fit gripper: less of the handle's mass along x to accelerate, a smaller peak."""
+    runs = {name: run_parasitic_force(cases=("none",), cutoffs_hz=(), duration=0.3, parameters=name)
+            for name in ("", "paper-fit")}
+    assert runs["paper-fit"]["settings"]["parameters"] == "paper-fit"
+    assert runs["paper-fit"]["cases"]["none"]["peak_N"] < runs[""]["cases"]["none"]["peak_N"]
 
 
 def _within(value, paper, tolerance=0.15):
