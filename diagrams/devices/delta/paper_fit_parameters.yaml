@@ -7,18 +7,19 @@
 # Every fitted value is tagged `[fit] FIGURES` (the figures it serves) and `[bounds LOW, HIGH]` (the
 # physical range it was searched in, with why beside it).
 #
-# Procedure: bounded least squares (scipy.optimize.least_squares, trust-region reflective, six starts: the
-# defaults clipped to the bounds and five uniform random points) of the relative errors of four static
+# Procedure: `python -m hapticsim.diagrams.studies.paper_fit.delta` (diagrams/studies/paper_fit/delta.py):
+# bounded least squares (scipy.optimize.least_squares, trust-region reflective, six starts: the defaults
+# clipped to the bounds and five uniform random points) of the relative errors of four static
 # figures, each computed from the statics (eqs. (10), (11)) over the 20 mm workspace grid (3046 vertices);
 # then a second run from the best of them with a fifth target, the grid error of Fig. 8 (the largest
 # interpolation error of the model calibration at 20 mm, as `hapticsim grid-study delta` computes it).
 # What the five come out at with the values below:
 #   Fig. 5   the f_n of least global maximum motor torque (dense scan of f_n)          3.20 N   -> 2.948 N
-#   Fig. 5   the reduction of the global maximum motor torque at that f_n             -79.98 % -> -70.95 %
-#   Fig. 10  the same reduction with the prototype's f_n = 0.32 kg g / 2 = 1.57 N     -45.43 % -> -44.04 %
-#   Fig. 11  -f_n / the largest balancing z force along the operator's path            -41.96 % -> -36.05 %
+#   Fig. 5   the reduction of the global maximum motor torque at that f_n             -79.98 % -> -70.93 %
+#   Fig. 10  the same reduction with the prototype's f_n = 0.32 kg g / 2 = 1.57 N     -45.43 % -> -44.02 %
+#   Fig. 11  -f_n / the largest balancing z force along the operator's path            -41.96 % -> -36.03 %
 #   Fig. 8   the model calibration's largest interpolation error on the 20 mm grid     0.097 N  -> 0.096 N
-# The largest balancing z force along that path is 4.35 N (paper: > 8 N, not a target: with
+# The largest balancing z force along that path is 4.36 N (paper: > 8 N, not a target: with
 # f_n = 1.57 N, -41.96 % needs 3.74 N, so the two cannot both hold; docs/paper_fit.md).
 
 m_1:    0.1369   # kg [fit] Fig. 5 (f_n 3.20 N, -79.98 %), Fig. 10 (-45.43 %), Fig. 11 (-41.96 %), Fig. 8 (0.097 N) [bounds 0.08, 0.4] upper arm with its drum sector: a 0.22 m aluminium tube and sector (80 g) up to a machined arm (400 g)

@@ -1,7 +1,7 @@
 """The fit of the delta device's `paper-fit` set: its unpublished masses and centres of mass, within the bounds
 its file states, to the delta paper's static figures (diagrams/devices/delta/paper_fit_parameters.yaml).
 
-    python -m hapticsim.diagrams.studies.paper_fit.delta [--starts N]   (JSON on stdout; about 5 min on one core)
+    python -m hapticsim.diagrams.studies.paper_fit.delta [--starts N]   (JSON on stdout; 5 min of CPU)
 
 Each figure is computed from the statics (eqs. (10), (11)) over the 20 mm workspace grid, which the fit leaves
 alone (the kinematics are not fitted):
@@ -70,7 +70,8 @@ def _relative_errors(result: dict, targets) -> list[float]:
 
 def fit(params=None, *, starts: int = 6, seed: int = 0, max_nfev: int | None = None) -> dict:
     """{"values", "figures", "paper"}: the fitted values (the free keys of the shipped file, in its bounds),
-    the figures they give and the paper's; max_nfev bounds each least-squares run (None: to convergence)."""
+    the figures they give and the paper's. Start k > 0 is uniform in the bounds from default_rng(seed + k);
+    max_nfev bounds each least-squares run (None: the first stage to convergence, the second 40 evaluations)."""
     params = params or load_delta_parameters()
     tags = {key: tag for key, tag in fitted_values(named_parameter_sets()["paper-fit"]).items() if not tag.derived}
     names = list(tags)
@@ -86,13 +87,13 @@ def fit(params=None, *, starts: int = 6, seed: int = 0, max_nfev: int | None = N
     def with_grid_error(x):
         return _relative_errors(figures(with_values(x), grid, path), STATICS_TARGETS + (GRID_TARGET,))
 
-    rng = np.random.default_rng(seed)
     first = [np.clip([getattr(params, n) for n in names], low, high)]
-    first += [low + rng.random(len(names)) * (high - low) for _ in range(starts - 1)]
+    first += [low + np.random.default_rng(seed + k).random(len(names)) * (high - low) for k in range(1, starts)]
     runs = [least_squares(statics, x0, bounds=(low, high), diff_step=1e-3, x_scale=high - low, max_nfev=max_nfev)
             for x0 in first]
-    best = min(runs, key=lambda run: run.cost)
-    final = least_squares(with_grid_error, best.x, bounds=(low, high), diff_step=1e-3, x_scale=high - low,
+    # The second stage starts from the best first-stage values as the file would give them (0.1 g, 0.1 mm).
+    best = np.round(min(runs, key=lambda run: run.cost).x, 4)
+    final = least_squares(with_grid_error, best, bounds=(low, high), diff_step=1e-3, x_scale=high - low,
                           max_nfev=max_nfev if max_nfev is not None else 40)
     values = {n: round(float(v), 4) for n, v in zip(names, final.x)}
     return {"values": values, "figures": figures(with_values(list(values.values())), grid, path),
