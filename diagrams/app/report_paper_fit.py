@@ -28,16 +28,22 @@ PAPER_FIT_NOTES = {
         "parasitic peak of Fig. 10 (a), diagrams/devices/five_link/paper_fit_parameters.yaml), at quick settings.",
         "Out of reach of physical values: the 14 N and 5-6 N. The x force is motor 1's alone, K G I_max / r "
         "(3.0 N*m over the handle's distance from the yaw axis), which no mass changes; y and z are carried by "
-        "motors 2 and 3 together (the paper's differential drive) at a short lever, 12-30 N; a mass only moves "
-        "force from one sense of an axis to the other through the gravity torque. The lengths and joint limits "
+        "motors 2 and 3 together (the paper's differential drive) at a short lever, up to 30 N at the best point "
+        "and 8-16 N at maximum manipulability; a mass only moves force from one sense of an axis to the other "
+        "through the gravity torque. The lengths and joint limits "
         "that set r are fitted to the workspace of Fig. 5 and stay.",
         "Out of reach: the parasitic peak of 1.5 N. With the lightest physical gripper (30 g) it is 2.5 N: most "
         "of it is the onset of the joints' friction (set for the paper's 0.8 N tail), not the handle's inertia.",
+        "Not fitted, out of reach of any device parameter: the 0.007 N resolution (the 12-bit DAC's step through "
+        "J^-T: the printed K and G, the workspace's lengths) and the 0.4 N tail with friction compensation (the "
+        "controller's friction estimate, a scenario setting, equals the true friction, so the tail nearly "
+        "vanishes).",
     ],
     "delta": [
         "paper-fit column: the same figures with --params paper-fit (the delta masses and centres of mass fitted "
         "to Figs. 5, 8, 10 and 11 by their statics, diagrams/devices/delta/paper_fit_parameters.yaml), at quick "
-        "settings (the calibrated torques on a 120 mm grid, 4 s of manipulation).",
+        "settings (the calibrated torques on a 120 mm grid, 4 s of manipulation; docs/paper_fit.md gives the "
+        "full experiment's figures).",
         "Out of reach together: more than 8 N of z force without compensation and -41.96 % with the prototype's "
         "counterweight. The mechanism pushes with f_n = 0.32 kg g / 2 = 1.57 N (eq. (12), leverage 2), so "
         "-41.96 % means a largest z force of 3.7 N; above 8 N it would be -20 % at most. The fit keeps -41.96 % "
