@@ -92,6 +92,9 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
 
     progress("maximum force ...")
     best = max_force.best_point(model, params, samples=settings.force_samples)
+    # The paper's other reading of its "point where the device produces maximum force": one point's force
+    # in every direction (docs/paper_fit.md).
+    uniform = max_force.best_uniform_point(model, params, samples=settings.force_samples)
     theta_m, _ = max_force.max_manipulability_configuration(model, params, samples=settings.force_samples)
     at_manipulability = max_force.max_force_per_direction(model, params, theta_m)
     sweeps = []
@@ -126,11 +129,13 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
         "workspace_volume_m3": float(ws.volume_m3),
         "max_continuous_force_N": {k: float(p.force_N) for k, p in best.items()},
         "max_manipulability_force_N": {k: float(v) for k, v in at_manipulability.items()},
+        "max_uniform_force_N": float(uniform.force_N),
         "bandwidth_Hz": {r.axis: float(r.bandwidth_hz) for r in responses},
         "force_resolution_N": float(measured.resolution_N),
         "details": {
             "max_manipulability_q": [float(t) for t in theta_m],
             "best_point_q": {k: [float(t) for t in p.theta] for k, p in best.items()},
+            "max_uniform_force_q": [float(t) for t in uniform.theta],
             "measurement_q": list(MEASUREMENT_POSE),
             "force_sweep": {s.axis: {"pose": SWEEP_POSES[s.axis][0], "q": [float(t) for t in s.initial_q],
                                      "static_limit_N": float(s.static_limit_N["+"])} for s in sweeps},

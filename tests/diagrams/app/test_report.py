@@ -172,7 +172,12 @@ def test_report_sets_the_paper_fit_column_beside_its_own(report_dir):
     assert page.count("<th>paper-fit</th>") == 3
     assert "driven differentially" in page or "differential drive" in page
     assert "0.32 kg g / 2 = 1.57 N" in page and "not recomputed" in page
-    fitted = json.loads((report_dir / "report.json").read_text())["paper_fit"]
+    data = json.loads((report_dir / "report.json").read_text())
+    fitted = data["paper_fit"]
+    # The other reading of the best point: one point's force in every direction, at most each direction's best.
+    for evaluation in (data["evaluation"], fitted["evaluation"]):
+        assert 0 < evaluation["max_uniform_force_N"] <= min(evaluation["max_continuous_force_N"].values()) + 1e-9
+    assert "in every direction at one point" in page
     assert fitted["settings"] == fitted["settings"] | {"quick": True, "parameters": "paper-fit"}
     # The prototype's counterweight at leverage 2 (eq. (12)): the paper-fit set leaves the mechanism as printed.
     f_n = DELTA["counterweight_kg"].value * 9.81 / 2
