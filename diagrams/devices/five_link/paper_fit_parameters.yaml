@@ -13,10 +13,10 @@
 # five-link-parasitic-force, case none (`hapticsim experiment parasitic-force --params FILE`, "cases" ->
 # "none" -> "peak_N"); L_ac and link A's inertias follow M_G as in default_parameters.yaml (tube of 0.15 kg
 # centred at 0.155 m, radius 12 mm; gripper a 25 mm-radius sphere at the tip, L3). The search ends at the
-# lower bound (0.0307 kg, within the search's 2 g tolerance of 0.03 kg): with the lightest physical gripper the peak is 2.51 N (defaults: 2.97 N; dynamics case 2.15 N,
-# defaults 2.66 N), because most of it is the onset of the joints' friction (the scenario's [fit] 0.33 N*m per
-# joint, which gives the paper's 0.8 N tail), not the handle's inertia. The figure is not reached; the value
-# is the nearest physical one.
+# lower bound (0.0307 kg, within the search's 2 g tolerance of 0.03 kg): with the lightest physical gripper
+# the peak is 2.51 N (defaults: 2.97 N; dynamics case 2.15 N, defaults 2.66 N), because most of it is the
+# onset of the joints' friction (the scenario's [fit] 0.33 N*m per joint, which gives the paper's 0.8 N
+# tail), not the handle's inertia. The figure is not reached; the value is the nearest physical one.
 
 M_G: 0.0307             # kg [fit] Fig. 10 (a) parasitic peak 1.5 N [bounds 0.03, 0.20] a 20 mm handle on a small bearing (30 g) up to a handle with a switch block (200 g)
 L_ac: 0.1813            # m [fit] Fig. 10 (a), derived from M_G [bounds 0.1808, 0.2436] the combined centre of mass of the tube (0.155 m) and the gripper at the tip (0.31 m), M_G at its bounds
