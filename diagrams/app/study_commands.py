@@ -85,7 +85,7 @@ def _z_width(args) -> int:
     if args.device is None:
         raise ValueError("experiment z-width needs a device: hapticsim experiment z-width five-link|delta")
     refuse_given(args, ["grid", "dask"], "the delta experiments")
-    refuse_given(args, ["params"], "parasitic-force and the delta experiments")
+    refuse_given(args, ["params"], "parasitic-force, gravity-compensation and force-display")
     check_workers(args)
     settings = ZWidthSettings.quick() if args.quick else ZWidthSettings()
     if args.workers is not None:
@@ -128,7 +128,7 @@ def _delta_experiment(args) -> int:
 
 def _identified_compensation(args) -> int:
     refuse_given(args, ["grid"], "the gravity-compensation and force-display experiments (this one calibrates its own)")
-    refuse_given(args, ["params"], "parasitic-force and the delta experiments")
+    refuse_given(args, ["params"], "parasitic-force, gravity-compensation and force-display")
     settings = comparison.ComparisonSettings.quick() if args.quick else comparison.ComparisonSettings()
     check_workers(args)
     if args.workers is not None:
