@@ -4,9 +4,10 @@
                   --> plant actuation;   plant joint velocity --> true friction --> -tau_f on the joints
     plant joint angle --> RotaryEncoders (motor-side counts, as counts * G per joint turn) --> encoder_angle
 
-Everything but the friction model is a Drake primitive, to keep the 1 kHz loop cheap. This module
-builds the plant (a discrete SAP MultibodyPlant with its SceneGraph) and knows only the station
-contract and two protocols: a Mechanism, which adds the device's bodies, joints and loop constraints,
+Everything is a Drake primitive (the true friction a SymbolicVectorSystem), and as few of them as
+the chain needs: each system costs the loop its share of every tick's events and cache bookkeeping.
+This module builds the plant (a discrete SAP MultibodyPlant, with a SceneGraph only when something
+draws it) and knows only the station contract and two protocols: a Mechanism, which adds the device's bodies, joints and loop constraints,
 and a PlantAttachment (a test bed), which adds what holds the handle and the instruments that read it.
 """
 
@@ -14,14 +15,20 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake import symbolic
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    ApplyMultibodyPlantConfig,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
 from pydrake.multibody.tree import Frame, Joint
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
-from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, MatrixGain
+from pydrake.systems.primitives import AffineSystem, LinearSystem, SymbolicVectorSystem
 from pydrake.systems.sensors import RotaryEncoders
 
 from hapticsim.hardware.station_contract import ENCODER_ANGLE, ENCODER_SAMPLE, MOTOR_CURRENT, SIMULATION_ONLY_PREFIX
-from hapticsim.systems.compensation.friction import FrictionModel, FrictionParameters
+from hapticsim.systems.compensation.friction import FrictionParameters, friction_expressions
 
 
 @dataclass
@@ -92,12 +99,6 @@ class MechanismPlant:
     analysis_outputs: dict[str, OutputPort] = field(default_factory=dict)
 
 
-def _selector(rows: list[int], size: int, scale=None) -> np.ndarray:
-    S = np.zeros((len(rows), size))
-    S[np.arange(len(rows)), rows] = 1.0 if scale is None else scale
-    return S
-
-
 def _joint_ticks(counts_per_revolution: int, gear_ratio: np.ndarray) -> list[int]:
     ticks = counts_per_revolution * np.asarray(gear_ratio, dtype=float)
     if np.any(np.abs(ticks - np.round(ticks)) > 1e-6):
@@ -109,16 +110,22 @@ def _joint_ticks(counts_per_revolution: int, gear_ratio: np.ndarray) -> list[int
 
 
 def _add_plant(builder: DiagramBuilder, time_step: float, mechanism: Mechanism, attachment: PlantAttachment,
-               anchor_position) -> MechanismPlant:
-    """The finalized plant with the mechanism and the attachment, and the attachment's instruments."""
+               anchor_position, geometry: bool) -> MechanismPlant:
+    """The finalized plant with the mechanism and the attachment, and the attachment's instruments; with
+    its SceneGraph (and the mechanism's visual shapes) when geometry."""
     # Loop constraints need the discrete SAP solver (DESIGN.md fact 1).
     config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap")
-    plant, scene_graph = AddMultibodyPlant(config, builder)
+    if geometry:
+        plant, scene_graph = AddMultibodyPlant(config, builder)
+    else:
+        plant, scene_graph = builder.AddNamedSystem("plant", MultibodyPlant(time_step)), None
+        ApplyMultibodyPlantConfig(config, plant)
     mounted = mechanism.add_to(plant)
     attachment.add_physics(plant, mounted.handle, anchor_position)
     plant.Finalize()
     outputs = attachment.add_instruments(builder, plant, mounted.handle, anchor_position)
-    outputs["query_object"] = scene_graph.get_query_output_port()
+    if scene_graph is not None:
+        outputs["query_object"] = scene_graph.get_query_output_port()
     return MechanismPlant(plant=plant, actuated_joints=list(mounted.actuated_joints),
                           torque_constant=mounted.torque_constant, gear_ratio=mounted.gear_ratio,
                           analysis_outputs=outputs)
@@ -131,17 +138,21 @@ def make_simulated_device(
     anchor_position,
     control_period: float,
     name: str = "simulated_device",
+    *,
+    geometry: bool = True,
 ) -> tuple[Diagram, MechanismPlant]:
     """The simulated station: exports the contract ports plus `sim_`-prefixed analysis outputs.
 
     The plant steps at config.time_step and holds the mechanism and the attachment, which anchors at
     anchor_position (m, where the handle starts). Analysis outputs: sim_plant_state ([q; v] of the
     plant), sim_joint_torque (N*m, motor torque at the joints after the amplifier), sim_query_object
-    (the SceneGraph's, for a visualizer), and the attachment's instruments.
+    (the SceneGraph's, for a visualizer; only with geometry: a plant without a SceneGraph steps the
+    same, without the pose bookkeeping), and the attachment's instruments.
     """
     config.validate()
     builder = DiagramBuilder()
-    held = _add_plant(builder, config.time_step, mechanism, attachment, np.asarray(anchor_position, dtype=float))
+    held = _add_plant(builder, config.time_step, mechanism, attachment, np.asarray(anchor_position, dtype=float),
+                      geometry)
     plant = held.plant
     n = len(held.actuated_joints)
     nq, nv = plant.num_positions(), plant.num_velocities()
@@ -167,16 +178,11 @@ def make_simulated_device(
     if np.any(np.asarray(friction_params.coulomb)) or np.any(np.asarray(friction_params.viscous)) or np.any(
         np.asarray(friction_params.stribeck)
     ):
-        joint_velocity = builder.AddNamedSystem(
-            "joint_velocity", MatrixGain(_selector([nq + r for r in v_rows], nq + nv))
-        )
-        friction = builder.AddNamedSystem("true_friction", FrictionModel(friction_params))
-        # Friction resists motion: the joints feel -tau_f (eq. (1) convention of FrictionModel).
-        to_joints = builder.AddNamedSystem("friction_on_joints", MatrixGain(-_selector(v_rows, nv).T))
-        builder.Connect(state, joint_velocity.get_input_port())
-        builder.Connect(joint_velocity.get_output_port(), friction.get_input_port())
-        builder.Connect(friction.get_output_port(), to_joints.get_input_port())
-        builder.Connect(to_joints.get_output_port(), plant.get_applied_generalized_force_input_port())
+        # One system from the plant state to the joints' generalized force: friction resists motion, the
+        # joints feel -tau_f (eq. (1) convention of FrictionModel), at the actuated joints' velocities.
+        friction = builder.AddNamedSystem("true_friction", _true_friction(friction_params, v_rows, nq, nv))
+        builder.Connect(state, friction.get_input_port())
+        builder.Connect(friction.get_output_port(), plant.get_applied_generalized_force_input_port())
 
     # Motor-side encoders: counts_per_revolution on the motor shaft are counts_per_revolution * G per
     # joint revolution. The plant steps once per control period, so its state is already the sampled
@@ -186,11 +192,9 @@ def make_simulated_device(
     builder.Connect(state, encoders.get_input_port())
 
     # A simulated encoder never misses a reading: its sample count advances every control period
-    # (k at the k-th tick), a discrete integrator of a constant one.
-    one = builder.AddNamedSystem("one_sample_per_period", ConstantVectorSource([1.0]))
-    counter = builder.AddNamedSystem("encoder_sample_counter",
-                                     LinearSystem(A=[[1.0]], B=[[1.0]], C=[[1.0]], D=[[0.0]], time_period=control_period))
-    builder.Connect(one.get_output_port(), counter.get_input_port())
+    # (k at the k-th tick): x' = x + 1, an affine system without an input.
+    counter = builder.AddNamedSystem("encoder_sample_counter", AffineSystem(
+        A=[[1.0]], B=np.zeros((1, 0)), f0=[1.0], C=[[1.0]], D=np.zeros((1, 0)), y0=[0.0], time_period=control_period))
 
     builder.ExportInput(amplifier.get_input_port(), MOTOR_CURRENT)
     builder.ExportOutput(encoders.get_output_port(), ENCODER_ANGLE)
@@ -202,6 +206,17 @@ def make_simulated_device(
     diagram = builder.Build()
     diagram.set_name(name)
     return diagram, held
+
+
+def _true_friction(params: FrictionParameters, velocity_rows: list[int], nq: int, nv: int) -> SymbolicVectorSystem:
+    """[q; v] (nq + nv) -> the generalized force -tau_f(v) at velocity_rows (zero elsewhere): friction_torque()
+    of the joints' velocities, in C++ (friction_expressions)."""
+    x = symbolic.MakeVectorVariable(nq + nv, "x")
+    tau = friction_expressions(params, [x[nq + r] for r in velocity_rows])
+    force = [symbolic.Expression(0.0)] * nv
+    for row, torque in zip(velocity_rows, tau):
+        force[row] = -torque
+    return SymbolicVectorSystem(input=x, output=force)
 
 
 def settle_amplifiers(station: Diagram, root_context) -> None:

@@ -44,15 +44,18 @@ def make_station(
     anchor_position,
     initial_angles,
     device_name: str = "",
+    geometry: bool = False,
 ) -> Station:
     """Builds the back-end the scenario chose; both export exactly the contract ports (+ sim_ ones).
 
     The simulated back-end builds its plant from the mechanism and the attachment (a test bed anchored
     at anchor_position, m); the driver stub starts its encoders at initial_angles (rad) and needs neither;
-    the link's driver expects the device of that registry name (its id on the link).
+    the link's driver expects the device of that registry name (its id on the link). geometry: the
+    simulated plant gets its SceneGraph and the mechanism's shapes, for a visualizer (sim_query_object).
     """
     if isinstance(backend, SimulatedDevice):
-        diagram, plant = make_simulated_device(backend, mechanism, attachment, anchor_position, control_period)
+        diagram, plant = make_simulated_device(backend, mechanism, attachment, anchor_position, control_period,
+                                              geometry=geometry)
         station = Station(diagram, plant, None)
     elif isinstance(backend, (DriverStub, Driver)):
         if isinstance(backend, DriverStub):

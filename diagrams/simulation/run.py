@@ -146,7 +146,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
         controller = device.make_controller(controller_params, scenario.controller, model)
     except ValueError as error:
         raise ValueError(f"scenario {name}: {error}") from None
-    station, mechanism = _scenario_station(name, scenario, device, params, model, initial)
+    station, mechanism = _scenario_station(name, scenario, device, params, model, initial,
+                                           geometry=meshcat is not None)
     builder.AddSystem(station.diagram)
     builder.AddSystem(controller)
     source, rendered = force_source(builder, scenario, station, device, model, initial)
@@ -196,8 +197,9 @@ def _controller_parameters(device: Device, scenario: Scenario, params):
     return device.load_parameters(scenario.controller_parameters)
 
 
-def _scenario_station(name: str, scenario: Scenario, device: Device, params, model, initial):
-    """The scenario's station (its back-end, holding the device and the test bed) and the device's mechanism."""
+def _scenario_station(name: str, scenario: Scenario, device: Device, params, model, initial, geometry=False):
+    """The scenario's station (its back-end, holding the device and the test bed) and the device's mechanism;
+    geometry: a SceneGraph in the simulated plant, for a visualizer."""
     try:
         mechanism = device.mechanism(params, passive=scenario.passive_compensation)
     except ValueError as error:
@@ -211,6 +213,7 @@ def _scenario_station(name: str, scenario: Scenario, device: Device, params, mod
         anchor_position=device.handle_position_at(model, initial),
         initial_angles=device.motor_angles_at(params, initial),
         device_name=scenario.device,
+        geometry=geometry,
     )
     return station, mechanism
 

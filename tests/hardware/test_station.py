@@ -157,3 +157,30 @@ def test_encoders_quantize_at_the_motor():
         np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)
         # and the reading is within one count of the true angle
         assert np.abs(log.signals["encoder_angle"][:, i] - log.signals["joint_angle"][:, i]).max() <= step + 1e-12
+
+
+def test_a_station_without_geometry_steps_exactly_as_one_with_it():
+    """The SceneGraph is there only for a visualizer: without it the plant has no shapes and no query output,
+    and its motion under the same currents is the same to the last bit."""
+    from pydrake.systems.analysis import Simulator
+
+    device = get_device("five-link")
+    params = device.load_parameters()
+    q0 = device.home_configuration(params)
+    common = dict(num_motors=3, control_period=1e-3, initial_angles=device.motor_angles_at(params, q0),
+                  attachment=Free(), anchor_position=device.handle_position_at(device.make_model(params), q0))
+    states = {}
+    for geometry in (True, False):
+        mechanism = device.mechanism(params)
+        station = make_station(SimulatedDevice(), mechanism=mechanism, geometry=geometry, **common)
+        names = {station.diagram.get_output_port(i).get_name() for i in range(station.diagram.num_output_ports())}
+        assert (SIMULATION_ONLY_PREFIX + "query_object" in names) == geometry
+        assert station.diagram.HasSubsystemNamed("scene_graph") == geometry
+        plant = station.mechanism.plant
+        context = station.diagram.CreateDefaultContext()
+        plant.SetPositions(plant.GetMyMutableContextFromRoot(context), mechanism.positions_at(plant, q0))
+        station.diagram.GetInputPort("motor_current").FixValue(context, [0.3, -0.2, 0.1])  # A: the device moves
+        Simulator(station.diagram, context).AdvanceTo(0.2)
+        states[geometry] = station.diagram.GetOutputPort(SIMULATION_ONLY_PREFIX + "plant_state").Eval(context).copy()
+    assert np.abs(states[True] - states[False]).max() == 0.0
+    assert np.linalg.norm(states[True][plant.num_positions():]) > 0.01  # rad/s: it moved
