@@ -2,24 +2,36 @@
 
 import math
 
-import numpy as np
+from pydrake import symbolic
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import DiscreteDerivative, LinearSystem
+from pydrake.systems.primitives import Demultiplexer, SymbolicVectorSystem
 
 from hapticsim.systems.validation import positive_int
 
 
-def _discrete_low_pass(size, period, cutoff_hz):
-    """y_k = a y_{k-1} + (1 - a) u_k, a = exp(-2 pi cutoff_hz period), with state x = y_{k-1}.
+def _filtered_derivative_law(n, period, cutoff_hz):
+    """The chain as one discrete system (state, dynamics, [velocity; acceleration]) of Expressions.
 
-    Drake samples every discrete update at a tick from the values before the tick, so the state is
-    the previous output and the output is a feedthrough of the present input: the filter adds no
-    sample of delay. Its default state is zero, which a constant input keeps at zero downstream of a
-    derivative.
+    Each stage is what Drake's DiscreteDerivative (suppress_initial_transient) and a first-order
+    discrete low-pass y_k = a y_{k-1} + (1 - a) u_k (a = exp(-2 pi cutoff_hz period)) compute, in the
+    same operations: the derivative's state is its last two inputs and a count of its updates, its
+    output (x0 - x1) / period once it has two (zero before); the filter's state is its previous output.
+    Drake samples every update at a tick from the values before the tick, so the second derivative takes
+    the velocity as it was before the tick, and the outputs are functions of the state alone.
     """
     a = math.exp(-2.0 * math.pi * cutoff_hz * period)
-    eye = np.eye(size)
-    return LinearSystem(A=a * eye, B=(1.0 - a) * eye, C=a * eye, D=(1.0 - a) * eye, time_period=period)
+    b = 1.0 - a
+    theta = symbolic.MakeVectorVariable(n, "theta")
+    x = symbolic.MakeVectorVariable(6 * n + 2, "x")
+    last, before, velocity_state, last_v, before_v, acceleration_state = (x[k * n:(k + 1) * n] for k in range(6))
+    count, count_v = x[6 * n], x[6 * n + 1]
+    d_angle = [symbolic.if_then_else(count >= 2.0, (last[i] - before[i]) / period, 0.0) for i in range(n)]
+    velocity = [a * velocity_state[i] + b * d_angle[i] for i in range(n)]
+    d_velocity = [symbolic.if_then_else(count_v >= 2.0, (last_v[i] - before_v[i]) / period, 0.0) for i in range(n)]
+    acceleration = [a * acceleration_state[i] + b * d_velocity[i] for i in range(n)]
+    dynamics = [*theta, *last, *velocity, *velocity, *last_v, *acceleration, count + 1.0, count_v + 1.0]
+    return SymbolicVectorSystem(state=x, input=theta, dynamics=dynamics, output=velocity + acceleration,
+                                time_period=period)
 
 
 class FilteredDerivative(Diagram):
@@ -41,7 +53,9 @@ class FilteredDerivative(Diagram):
     value) gives exactly zero outputs at every sample: no start-up kick to the compensator. The
     second derivative samples the velocity filter's output as it was before each tick, so
     joint_acceleration lags joint_velocity by one period on top of its own filter's lag.
-    Everything is discrete (no continuous state), built from Drake's C++ primitives.
+    Everything is discrete (no continuous state) and C++: both stages are one SymbolicVectorSystem
+    doing the operations of Drake's DiscreteDerivative and of a first-order discrete low-pass (one
+    periodic update a tick rather than four; the outputs equal theirs to the bit).
 
     Args:
         num_joints: number of joints (>= 1).
@@ -62,16 +76,12 @@ class FilteredDerivative(Diagram):
         self._cutoff_hz = float(cutoff_hz)
 
         builder = DiagramBuilder()
-        d_angle = builder.AddNamedSystem("angle_derivative", DiscreteDerivative(n, period, suppress_initial_transient=True))
-        lpf_velocity = builder.AddNamedSystem("velocity_filter", _discrete_low_pass(n, period, cutoff_hz))
-        d_velocity = builder.AddNamedSystem("velocity_derivative", DiscreteDerivative(n, period, suppress_initial_transient=True))
-        lpf_acceleration = builder.AddNamedSystem("acceleration_filter", _discrete_low_pass(n, period, cutoff_hz))
-        builder.Connect(d_angle.get_output_port(), lpf_velocity.get_input_port())
-        builder.Connect(lpf_velocity.get_output_port(), d_velocity.get_input_port())
-        builder.Connect(d_velocity.get_output_port(), lpf_acceleration.get_input_port())
-        builder.ExportInput(d_angle.get_input_port(), "joint_angle")
-        builder.ExportOutput(lpf_velocity.get_output_port(), "joint_velocity")
-        builder.ExportOutput(lpf_acceleration.get_output_port(), "joint_acceleration")
+        law = builder.AddNamedSystem("derivative_filters", _filtered_derivative_law(n, period, cutoff_hz))
+        outputs = builder.AddNamedSystem("outputs", Demultiplexer([n, n]))
+        builder.Connect(law.get_output_port(), outputs.get_input_port())
+        builder.ExportInput(law.get_input_port(), "joint_angle")
+        builder.ExportOutput(outputs.get_output_port(0), "joint_velocity")
+        builder.ExportOutput(outputs.get_output_port(1), "joint_acceleration")
         builder.BuildInto(self)
         self.set_name("FilteredDerivative")
 

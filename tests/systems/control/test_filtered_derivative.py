@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import LogVectorOutput, Sine
+from pydrake.systems.primitives import DiscreteDerivative, LinearSystem, LogVectorOutput, Sine
 
 from hapticsim.systems.control.filtered_derivative import FilteredDerivative
 
@@ -113,3 +113,45 @@ def test_discrete_only_with_read_only_settings():
 def test_bad_arguments_name_themselves(args, name):
     with pytest.raises(ValueError, match=name):
         FilteredDerivative(*args)
+
+
+def _primitive_chain(n, period, cutoff_hz):
+    """The same filter built from Drake's DiscreteDerivative and a first-order LinearSystem low-pass
+    (y_k = a y_{k-1} + (1 - a) u_k), the independent reference of the one-system version."""
+    a = math.exp(-2.0 * math.pi * cutoff_hz * period)
+    eye = np.eye(n)
+    builder = DiagramBuilder()
+    stages = []
+    for _ in range(2):
+        derivative = builder.AddSystem(DiscreteDerivative(n, period, suppress_initial_transient=True))
+        low_pass = builder.AddSystem(LinearSystem(A=a * eye, B=(1 - a) * eye, C=a * eye, D=(1 - a) * eye,
+                                                  time_period=period))
+        builder.Connect(derivative.get_output_port(), low_pass.get_input_port())
+        stages.append((derivative, low_pass))
+    builder.Connect(stages[0][1].get_output_port(), stages[1][0].get_input_port())
+    builder.ExportInput(stages[0][0].get_input_port(), "joint_angle")
+    builder.ExportOutput(stages[0][1].get_output_port(), "joint_velocity")
+    builder.ExportOutput(stages[1][1].get_output_port(), "joint_acceleration")
+    return builder.Build()
+
+
+def test_equals_drakes_derivative_and_low_pass_primitives_to_the_bit():
+    """A random walk of encoder readings (with a repeated reading and a jump) through both versions."""
+    n, cutoff_hz, ticks = 3, 30.0, 300
+    rng = np.random.default_rng(1)
+    readings = 0.3 + np.cumsum(rng.normal(scale=1e-3, size=(ticks, n)), axis=0)
+    readings[100] = readings[99]
+    readings[200:] += 0.05
+    outputs = []
+    for system in (FilteredDerivative(n, PERIOD, cutoff_hz), _primitive_chain(n, PERIOD, cutoff_hz)):
+        context = system.CreateDefaultContext()
+        simulator = Simulator(system, context)
+        rows = []
+        for k, reading in enumerate(readings):
+            system.GetInputPort("joint_angle").FixValue(context, reading)
+            simulator.AdvanceTo(k * PERIOD)
+            rows.append(np.concatenate([system.GetOutputPort(name).Eval(context)
+                                        for name in ("joint_velocity", "joint_acceleration")]))
+        outputs.append(np.array(rows))
+    assert np.abs(outputs[0]).max() > 1.0  # rad/s or rad/s^2: the readings move
+    np.testing.assert_array_equal(outputs[0], outputs[1])
