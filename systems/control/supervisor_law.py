@@ -88,8 +88,10 @@ def gate_law(u: LawInputs, force_limit: float, force_fault_limit: float):
     instant causes, and the factors on T F (ramp times clamp) and on the compensation (ramp), zero
     whenever the command is off."""
     finite = _finite(list(u.rendering) + list(u.compensation) + list(u.force) + list(u.angle) + list(u.velocity))
-    squared = u.force[0] * u.force[0] + u.force[1] * u.force[1] + u.force[2] * u.force[2]
-    magnitude = symbolic.if_then_else(finite, symbolic.sqrt(symbolic.if_then_else(finite, squared, 0.0)), 0.0)
+    # |F|, read only where every input is finite (in instant's finite branch, and under `on`, which needs
+    # instant == 0): an Expression is evaluated wherever it appears, so the finite test, a sum over
+    # every input, is not repeated inside it.
+    magnitude = symbolic.sqrt(u.force[0] * u.force[0] + u.force[1] * u.force[1] + u.force[2] * u.force[2])
     instant = symbolic.if_then_else(
         symbolic.logical_not(finite), _NAN,
         symbolic.if_then_else(u.flags[1] > 0.5, _ENCODER, symbolic.if_then_else(
