@@ -10,10 +10,11 @@ that evaluates the model reads the angles through this guard.
 import math
 import sys
 
+import numpy as np
 from pydrake import symbolic
 from pydrake.common.value import Value
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
-from pydrake.systems.primitives import SymbolicVectorSystem
+from pydrake.systems.primitives import AffineSystem, SymbolicVectorSystem
 
 from hapticsim.systems.validation import positive_int
 
@@ -122,17 +123,16 @@ class FiniteReadingGuard(Diagram):
             state=held, input=angles, dynamics=passed, output=passed, time_period=period))
         builder.ExportInput(guard.get_input_port(), "joint_angle")
         builder.ExportOutput(guard.get_output_port(), "joint_angle")
-        ok = builder.AddNamedSystem("every_finite_reading_ok", _AlwaysOk())
+        ok = builder.AddNamedSystem("every_finite_reading_ok", _always_ok())
         builder.ExportOutput(ok.get_output_port(), "reading_ok")
         builder.BuildInto(self)
         self.set_name("FiniteReadingGuard")
 
 
-class _AlwaysOk(LeafSystem):
-    """reading_ok = 1.0, declared to depend on nothing: what reads it is never recomputed for it (Drake's
-    ConstantVectorSource declares a dependence on time, so its readers would recompute every tick)."""
-
-    def __init__(self):
-        super().__init__()
-        self.DeclareVectorOutputPort("reading_ok", 1, lambda context, output: output.SetAtIndex(0, 1.0),
-                                     prerequisites_of_calc={self.nothing_ticket()})
+def _always_ok() -> AffineSystem:
+    """reading_ok = 1.0 in C++: an affine system with no state and no input (y = y0), whose output depends
+    on nothing that changes, so what reads it is never recomputed for it (Drake's ConstantVectorSource
+    declares a dependence on time, so its readers would recompute every tick; a Python system would
+    cost every step a callback for its witness functions)."""
+    return AffineSystem(A=np.zeros((0, 0)), B=np.zeros((0, 0)), f0=np.zeros(0), C=np.zeros((1, 0)),
+                        D=np.zeros((1, 0)), y0=[1.0])
