@@ -281,7 +281,8 @@ class SupervisorLogic(LeafSystem):
         return cause
 
     def _update(self, context, discrete_state):
-        x = context.get_discrete_state(self._xd).value().copy()
+        # Drake hands the update the state's current values: changed in place, read without a copy.
+        x = discrete_state.get_mutable_vector(self._xd).get_mutable_value()
         cause = self._latched_cause(context, x)
         enable = self._on(self._enable, context)
         rising = enable and x[LAST_ENABLE] == 0.0
@@ -294,7 +295,6 @@ class SupervisorLogic(LeafSystem):
         elif rising and cause == _NONE:
             x[STATE], x[CAUSE], x[RAMP], x[CALM] = _ENABLING, _NONE, 0.0, 0.0
             self._enabling(context, x)
-        discrete_state.get_mutable_vector(self._xd).SetFromVector(x)
 
     def _enabling(self, context, x):
         if x[CALM] <= self._engage_ticks:
