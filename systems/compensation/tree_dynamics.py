@@ -57,6 +57,10 @@ class TreeModelCompensator(Diagram):
         if nq != plant.num_positions() or nq != plant.num_velocities():
             raise ValueError(f"closure must be ({plant.num_positions()} x n) on a plant with q_dot = v, got {A.shape}")
         builder = DiagramBuilder()
+        if gravity and not (inertia or coriolis_term):
+            self._gravity_alone(builder, plant, A)
+            self.set_name("TreeModelCompensator")
+            return
         motion = builder.AddNamedSystem("motion", Multiplexer([n, n, n]))
         for i, name in enumerate(MODEL_INPUTS):
             builder.ExportInput(motion.get_input_port(i), name)
@@ -86,6 +90,24 @@ class TreeModelCompensator(Diagram):
         SharedPointerSystem.AddToBuilder(builder, plant)
         builder.BuildInto(self)
         self.set_name("TreeModelCompensator")
+
+    def _gravity_alone(self, builder, plant, A):
+        """Gravity only: the angles straight to the tree's state (q = A theta, v = 0), no multiplexer of the
+        rates; those two ports end in a multiplexer that nothing reads, so they are never evaluated."""
+        nq, n = A.shape
+        state = builder.AddNamedSystem("gravity_state", MatrixGain(np.vstack([A, np.zeros((nq, n))])))
+        builder.ExportInput(state.get_input_port(), MODEL_INPUTS[0])
+        unused = builder.AddNamedSystem("unused_rates", Multiplexer([n, n]))
+        for i, name in enumerate(MODEL_INPUTS[1:]):
+            builder.ExportInput(unused.get_input_port(i), name)
+        dynamics = builder.AddNamedSystem("gravity", InverseDynamics(plant, _Mode.kGravityCompensation))
+        builder.Connect(state.get_output_port(), dynamics.get_input_port_estimated_state())
+        torque = builder.AddNamedSystem("gravity_on_motors", MatrixGain(A.T))
+        builder.Connect(dynamics.get_output_port(), torque.get_input_port())
+        builder.ExportOutput(torque.get_output_port(), "compensation_torque")
+        # InverseDynamics holds the plant by reference: the diagram keeps it alive.
+        SharedPointerSystem.AddToBuilder(builder, plant)
+        builder.BuildInto(self)
 
     @staticmethod
     def _inverse_dynamics(builder, plant, A, motion, inertia, coriolis_term, mode, sign=1.0):
