@@ -52,6 +52,7 @@ class OperatorHandGrasp(LeafSystem):
         self._body = int(body_index)
         self._p_BH = np.asarray(p_BH, dtype=float)
         self._p_start = np.asarray(p_start, dtype=float)
+        self._start = self._p_start.tolist()
         if self._p_BH.shape != (3,) or self._p_start.shape != (3,):
             raise ValueError(f"OperatorHandGrasp needs 3-vectors p_BH and p_start (got {p_BH}, {p_start})")
         self._k, self._c = float(stiffness), float(damping)
@@ -76,22 +77,23 @@ class OperatorHandGrasp(LeafSystem):
                                      prerequisites_of_calc={self.time_ticket()})
 
     def _path(self, t: float):
-        # A function of time alone, so remembering the last instant's is exact.
+        # A function of time alone, so remembering the last instant's is exact. Lists of floats: HandPath.at.
         if self._path_at[0] != t:
-            self._path_at = (t, self._hand_path(t))
+            self._path_at = (t, self._hand_path.at(t))
         return self._path_at[1]
 
     def _calc_hand_force(self, context, value):
-        """F (N, base frame): the hand's force on the handle."""
+        """F (N, base frame): the hand's force on the handle, in scalar math (twice a step: the plant's
+        input before its step, the logged sensor after it)."""
         X_WB, V_WB = self._poses.Eval(context)[self._body], self._velocities.Eval(context)[self._body]
-        r = X_WB.rotation().multiply(self._p_BH)  # body origin to handle point, base frame
-        w = V_WB.rotational()
-        # v = v_Bo + w x r, written out: np.cross costs more than the rest of the step's work here.
-        p = X_WB.translation() + r
-        v = V_WB.translational() + np.array([w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2],
-                                             w[0] * r[1] - w[1] * r[0]])
+        r = X_WB.rotation().multiply(self._p_BH).tolist()  # body origin to handle point, base frame
+        w, o, v_o = V_WB.rotational().tolist(), X_WB.translation().tolist(), V_WB.translational().tolist()
+        # v = v_Bo + w x r, written out.
+        cross = (w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0])
         x_hand, v_hand = self._path(context.get_time())
-        value.set_value(-self._k * (p - self._p_start - x_hand) - self._c * (v - v_hand))
+        k, c, start = self._k, self._c, self._start
+        value.set_value(np.array([-k * (o[i] + r[i] - start[i] - x_hand[i]) - c * (v_o[i] + cross[i] - v_hand[i])
+                                  for i in range(3)]))
 
     def hand_force(self, context) -> np.ndarray:
         """F (N, base frame): the hand's force on the handle."""
@@ -108,4 +110,4 @@ class OperatorHandGrasp(LeafSystem):
         output.SetFromVector(-self.hand_force(context))
 
     def _calc_hand_position(self, context, output):
-        output.SetFromVector(self._p_start + self._path(context.get_time())[0])
+        output.SetFromVector(self._p_start + np.asarray(self._path(context.get_time())[0]))

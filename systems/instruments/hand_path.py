@@ -57,6 +57,26 @@ class HandPath:
         return position, velocity
 
 
+    def at(self, t: float) -> tuple[list[float], list[float]]:
+        """self(t) for one time t (s) in scalar math, the same numbers: ([x, y, z] m, [vx, vy, vz] m/s).
+        What a 1 kHz system calls (numpy on 3-vectors costs more than the arithmetic)."""
+        tau = max(t - self.start_time, 0.0) / self.segment_time
+        needed = math.ceil(max(tau, 0.0)) + PATH_MARGIN_SEGMENTS
+        segments = PATH_BASE_SEGMENTS * 2 ** max(0, math.ceil(math.log2(needed / PATH_BASE_SEGMENTS)))
+        k = min(int(tau), segments - 1)
+        d = tau - k
+        a3, a2, a1, a0 = _spline_piece(self.seed, tuple(self.amplitude_m), segments, k)
+        position = [((a3[i] * d + a2[i]) * d + a1[i]) * d + a0[i] for i in range(3)]
+        velocity = [((3 * a3[i] * d + 2 * a2[i]) * d + a1[i]) / self.segment_time for i in range(3)]
+        return position, velocity
+
+
+@functools.lru_cache(maxsize=4096)
+def _spline_piece(seed: int, amplitude: tuple, segments: int, k: int) -> list[list[float]]:
+    """The cubic's coefficients [a3, a2, a1, a0] (each [x, y, z]) of segment k, as Python floats."""
+    return _hand_spline(seed, tuple(map(float, amplitude)), segments).c[:, k].tolist()
+
+
 @functools.lru_cache(maxsize=16)
 def _hand_waypoints(seed: int, amplitude: tuple, count: int) -> np.ndarray:
     offsets = np.random.default_rng(seed).uniform(-1.0, 1.0, size=(max(count - 1, 0), 3)) * np.asarray(amplitude)

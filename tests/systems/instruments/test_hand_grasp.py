@@ -62,3 +62,19 @@ def test_bad_arguments_are_refused(bad):
     kwargs = dict(body_index=BodyIndex(1), p_BH=P_BH, p_start=P_START, stiffness=K, damping=C) | PATH | bad
     with pytest.raises(ValueError):
         OperatorHandGrasp(**kwargs)
+
+
+def test_the_paths_scalar_evaluation_gives_numpys_numbers_to_the_bit():
+    """HandPath.at (the grasp's, once a step) against HandPath(t) at the same time: before the start, at it,
+    on and between waypoints, and far enough out that a longer spline is built."""
+    path = HandPath(PATH["seed"], tuple(PATH["amplitude_m"]), PATH["segment_time"], PATH["start_time"])
+    times = np.concatenate([np.random.default_rng(2).uniform(-1.0, 60.0, 500),
+                            [0.0, PATH["start_time"], PATH["start_time"] + PATH["segment_time"], 32.2, 52.7]])
+    speeds = []
+    for time in times:
+        position, velocity = path(time)
+        x, v = path.at(float(time))
+        np.testing.assert_array_equal(x, position)
+        np.testing.assert_array_equal(v, velocity)
+        speeds.append(np.linalg.norm(velocity))
+    assert max(speeds) > 0.01  # m/s: the path moves
