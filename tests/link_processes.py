@@ -17,12 +17,19 @@ CLI = [sys.executable, "-m", "hapticsim.diagrams.app.cli"]
 START_TIMEOUT_S = 60.0  # importing pydrake and building the plant, on a loaded machine
 
 
+def _default_sigint() -> None:
+    """In the child before it starts: Ctrl-C's default, as a terminal gives it. A shell without job control
+    starts background commands with SIGINT ignored, the child inherits that, and Python then never raises
+    KeyboardInterrupt: a suite started so would send its SIGINTs into nothing."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 class Child:
     """A child process whose stderr is read line by line."""
 
     def __init__(self, args, cwd):
         self.process = subprocess.Popen(CLI + [str(a) for a in args], cwd=cwd, stdout=subprocess.PIPE,
-                                        stderr=subprocess.PIPE, text=True, bufsize=1)
+                                        stderr=subprocess.PIPE, text=True, bufsize=1, preexec_fn=_default_sigint)
         self.lines: list[str] = []
 
     def wait_for_line(self, text: str, timeout: float = START_TIMEOUT_S) -> str:

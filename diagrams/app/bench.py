@@ -210,7 +210,8 @@ def realtime_loop(duration: float = 10.0) -> dict:
             run = run_realtime(name, scenario, f"udp://127.0.0.1:{int(port_file.read_text())}", duration=duration)
         finally:
             if emulator.poll() is None:
-                os.kill(emulator.pid, signal.SIGINT)
+                # SIGTERM ends it as Ctrl-C does; SIGINT may be ignored (a background job of a script).
+                os.kill(emulator.pid, signal.SIGTERM)
             emulator.wait(timeout=30)
             machine = probe and probe.result()
     ticks = max(1, run.timing["ticks"])
