@@ -61,6 +61,7 @@ class ComparisonSettings:
     vertex_counts: tuple = (2, 3, 4, 6, 10, 20, 50, 100)
     draws: int = 5  # random draws per vertex count
     workers: int = 2  # calibration worker processes (unless an executor is given)
+    parameters: str = ""  # the calibrated device's parameter file: the built-in one (--params is refused)
     # The force display (Fig. 12's measure), as `hapticsim experiment force-display` runs it.
     display_force_N: float = 6.0  # N, the paper's
     display_start_s: float = 0.2  # s, the force is switched on then

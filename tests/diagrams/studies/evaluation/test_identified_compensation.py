@@ -58,3 +58,18 @@ def test_the_drawings_force_display_is_off_by_the_weight_it_does_not_know(tmp_pa
     for axis in "zxy":
         assert result["nominal"][axis] == pytest.approx(unknown, rel=0.05)
         assert result["identified"][axis] < unknown / 6
+
+
+def test_the_comparisons_settings_calibrate_the_built_in_device(tmp_path):
+    """The comparison's settings go to the delta experiments' calibration as theirs do: a small procedure
+    grid around home calibrates the built-in device (its fingerprint is the default parameters')."""
+    from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings
+    from hapticsim.diagrams.studies.evaluation.gravity_compensation import _calibrated
+
+    device = get_device("delta")
+    params = device.load_parameters()
+    home = device.handle_position_at(device.make_model(params), device.home_configuration(params))
+    settings = ComparisonSettings(procedure=ProcedureSettings(move_s=0.5, hold_s=0.3, average_s=0.1), workers=1)
+    grid = _calibrated(tmp_path / "grid.npz", 0.04, settings, passive=False, region=(home - 0.03, home + 0.03))
+    assert grid.valid_count >= 1
+    assert grid.fingerprint == device.parameter_fingerprint(params)
