@@ -231,24 +231,36 @@ def force_display(grid: Path, settings: ExperimentSettings, progress=None) -> di
     ok, _ = reachable_mask(params, position[None])
     if not ok[0]:
         raise ValueError(f"the force display's position {position.tolist()} m is out of reach")
-    deviations, traces = {}, {}
-    for axis, name in ((2, "z"), (0, "x"), (1, "y")):
-        if progress:
-            progress(f"force display, {settings.display_force_N:g} N along {name} ...")
+    def clamped():
         scenario = _delta_scenario(ForceClamp(), passive=True, grid=grid, duration=settings.display_duration_s,
                                    parameters=settings.parameters)
         scenario.initial_position = position.tolist()
+        return scenario
+
+    deviations, traces = display_deviations(clamped, settings, "force-display", progress, "force display")
+    return {"desired_N": settings.display_force_N, "max_deviation_N": deviations, "position_m": position.tolist(),
+            "_traces": traces}
+
+
+def display_deviations(clamped, settings, label: str, progress=None, what: str = "force display"):
+    """({z, x, y: the largest |sensor - desired| (N) once settle_s has passed}, {axis: (t, the clamp's force
+    along it)}) of settings.display_force_N along each axis in turn, switched on at display_start_s;
+    clamped() gives a fresh scenario of the clamped platform for each."""
+    deviations, traces = {}, {}
+    for axis, name in ((2, "z"), (0, "x"), (1, "y")):
+        if progress:
+            progress(f"{what}, {settings.display_force_N:g} N along {name} ...")
+        scenario = clamped()
         force = np.zeros(3)
         force[axis] = settings.display_force_N
         scenario.desired_force = force.tolist()
         scenario.desired_force_start = settings.display_start_s
-        log = simulate(f"force-display-{name}", scenario)
+        log = simulate(f"{label}-{name}", scenario)
         after = log.time >= settings.display_start_s + settings.settle_s
         error = np.linalg.norm(log.signals["sensor_force"] - log.signals["desired_force"], axis=1)
         deviations[name] = float(error[after].max())
         traces[name] = (log.time, log.signals["sensor_force"][:, axis])
-    return {"desired_N": settings.display_force_N, "max_deviation_N": deviations, "position_m": position.tolist(),
-            "_traces": traces}
+    return deviations, traces
 
 
 def public(result: dict) -> dict:

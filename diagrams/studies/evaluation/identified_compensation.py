@@ -35,7 +35,12 @@ from hapticsim.diagrams.devices.delta.grid import reachable_mask
 from hapticsim.diagrams.scenarios.scenario import ForceClamp, load_scenario
 from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.calibration.procedure import ProcedureSettings
-from hapticsim.diagrams.studies.evaluation.gravity_compensation import _calibrated, _default_hand, _hand_region
+from hapticsim.diagrams.studies.evaluation.gravity_compensation import (
+    _calibrated,
+    _default_hand,
+    _hand_region,
+    display_deviations,
+)
 from hapticsim.diagrams.studies.identification.fit import grid_base_parameters, grid_measurements, identify, predict
 from hapticsim.diagrams.studies.identification.parameter_file import write_parameter_file
 
@@ -124,18 +129,9 @@ def force_display(settings, starts, files, progress=None, cases=DISPLAY_CASES) -
     for where, start in starts.items():
         results[where] = {}
         for case in cases:
-            deviations = {}
-            for axis, name in ((2, "z"), (0, "x"), (1, "y")):
-                if progress:
-                    progress(f"force display {where} the grid, {case}, {settings.display_force_N:g} N along {name} ...")
-                scenario = _scenario(ForceClamp(), start, settings.display_duration_s, case=case, **files)
-                force = np.zeros(3)
-                force[axis] = settings.display_force_N
-                scenario.desired_force, scenario.desired_force_start = force.tolist(), settings.display_start_s
-                log = simulate(f"display-{where}-{case}-{name}", scenario.validate("force display"))
-                after = log.time >= settings.display_start_s + settings.settle_s
-                error = np.linalg.norm(log.signals["sensor_force"] - log.signals["desired_force"], axis=1)
-                deviations[name] = float(error[after].max())
+            deviations, _ = display_deviations(
+                lambda: _scenario(ForceClamp(), start, settings.display_duration_s, case=case, **files), settings,
+                f"display-{where}-{case}", progress, f"force display {where} the grid, {case}")
             results[where][case] = deviations | {"worst_N": max(deviations.values())}
     return results
 
