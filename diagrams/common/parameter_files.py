@@ -11,6 +11,7 @@ here, by resolve_parameter_path; a file of the same name in the working director
 """
 
 from collections.abc import Mapping
+from importlib import resources
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
@@ -29,6 +30,12 @@ def register_parameter_schema(device: str, schema) -> None:
 
 def unregister_parameter_schema(device: str) -> None:
     _SCHEMAS.pop(device, None)
+
+
+def packaged_files(package: str, resources_by_name: Mapping[str, str]) -> dict[str, Path]:
+    """name -> the path of each file resources_by_name names in package (a device's built-in sets)."""
+    return {name: Path(str(resources.files(package).joinpath(resource)))
+            for name, resource in resources_by_name.items()}
 
 
 def resolve_parameter_path(path: str | Path, named: Mapping[str, Path] | None = None) -> Path:

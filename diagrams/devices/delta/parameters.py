@@ -59,7 +59,7 @@ from pathlib import Path
 import numpy as np
 
 from hapticsim.diagrams.common.errors import InputFileError
-from hapticsim.diagrams.common.parameter_files import load_parameters
+from hapticsim.diagrams.common.parameter_files import load_parameters, packaged_files
 
 _NAN = math.nan
 
@@ -196,8 +196,7 @@ def default_parameters_text() -> str:
 
 def named_parameter_sets() -> dict[str, Path]:
     """The built-in parameter sets: name -> the packaged file (a partial file over the defaults)."""
-    return {name: Path(str(resources.files(__package__).joinpath(resource)))
-            for name, resource in NAMED_PARAMETER_RESOURCES.items()}
+    return packaged_files(__package__, NAMED_PARAMETER_RESOURCES)
 
 
 def load_delta_parameters(path: str | Path | None = None) -> DeltaParameters:
