@@ -139,6 +139,9 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
     experiment.add_argument("--params", help="parasitic-force, gravity-compensation, force-display: the device's "
                             "parameter file, or a built-in set (paper-fit)")
+    experiment.add_argument("--scenario", help="parasitic-force: the scenario to run, a built-in name or a YAML "
+                            "file with a LinearStage test bed (default five-link-parasitic-force; "
+                            "five-link-parasitic-force-paper-fit: the paper-fit device and settings)")
     experiment.add_argument("--grid", help="delta experiments: the passive-fitted calibration grid for the combined "
                             "compensation (default: calibrate the region the experiment uses)")
     experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2); "

@@ -9,12 +9,13 @@ from hapticsim.diagrams.app.cluster import check_workers, executor_for
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report import build_report
 from hapticsim.diagrams.devices import get_device
+from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.studies.evaluation import gravity_compensation as experiments
 from hapticsim.diagrams.studies.evaluation import identified_compensation as comparison
 from hapticsim.diagrams.studies.evaluation import passive_optimization as passive
 from hapticsim.diagrams.studies.evaluation.datasheet import datasheet, format_datasheet
 from hapticsim.diagrams.studies.evaluation.five_link import EvaluationSettings, evaluate_five_link
-from hapticsim.diagrams.studies.evaluation.parasitic_force import run_parasitic_force
+from hapticsim.diagrams.studies.evaluation.parasitic_force import SCENARIO, run_parasitic_force
 from hapticsim.diagrams.studies.evaluation.z_width import ZWidthSettings, run_z_width
 
 
@@ -66,6 +67,8 @@ def cmd_experiment(args) -> int:
         return _z_width(args)
     if args.device is not None:
         raise ValueError(f"experiment {args.name} takes no device (it is the paper's); only z-width does")
+    if args.name != "parasitic-force":
+        refuse_given(args, ["scenario"], "parasitic-force")
     if args.name in ("gravity-compensation", "force-display"):
         return _delta_experiment(args)
     if args.name == "identified-compensation":
@@ -73,11 +76,13 @@ def cmd_experiment(args) -> int:
     refuse_given(args, ["grid", "dask"], "the delta experiments")
     refuse_given(args, ["workers"], "the delta experiments, identified-compensation and z-width")
     get_device("five-link").load_parameters(args.params)  # refuse a bad file before any work
+    scenario = args.scenario or SCENARIO
+    load_scenario(scenario)  # refuse an unknown name or a bad file before any work
     out = args.out or "out/parasitic-force"
     check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     result = run_parasitic_force(**settings.parasitic_kwargs(), out_dir=out,
-                                 progress=Progress(), parameters=args.params or "")
+                                 progress=Progress(), parameters=args.params or "", scenario=scenario)
     return emit(result, args.json)
 
 

@@ -55,6 +55,7 @@ from hapticsim.diagrams.test_beds.linear_stage import (  # noqa: F401 (re-export
     REST_WINDOW_S,
     RINGING_WINDOW_S,
     TAIL_SETTLE_S,
+    LinearStage,
     moving_mean,
     peak_N,
     ringing_N,
@@ -82,12 +83,13 @@ PAPER = {
 }
 
 
-def case_scenario(base: Scenario, case: str, **controller) -> Scenario:
-    """base with the controller switches of `case` (a key of CASES) and any other controller fields set."""
+def case_scenario(base: Scenario, case: str, *, name: str = SCENARIO, **controller) -> Scenario:
+    """base (the scenario `name`) with the controller switches of `case` (a key of CASES) and any other
+    controller fields set."""
     if case not in CASES:
         raise ValueError(f"unknown case {case!r}; choose from {', '.join(CASES)}")
     config = dataclasses.replace(base.controller, **CASES[case], **controller)
-    return dataclasses.replace(base, controller=config).validate(f"{SCENARIO} ({case})")
+    return dataclasses.replace(base, controller=config).validate(f"{name} ({case})")
 
 
 def case_overrides(case: str) -> list[str]:
@@ -111,12 +113,12 @@ def _stage_settings(scenario, duration: float) -> dict:
     }
 
 
-def _settings(base: Scenario, end: float, cases, sweep_case: str) -> dict:
+def _settings(name: str, base: Scenario, end: float, cases, sweep_case: str) -> dict:
     """The result's "settings": what was run, for the reader to compare with the paper's set-up."""
     friction = base.backend.friction
     windows = stage_windows(base.test_bed)
     return {
-        "scenario": SCENARIO,
+        "scenario": name,
         "parameters": base.parameters,
         "duration_s": end,
         "initial_q_rad": list(base.initial_q),
@@ -150,7 +152,7 @@ class _Runs:
         self.done += 1
         if self.progress is not None:
             self.progress(f"parasitic-force {self.done}/{self.total}: {label}")
-        log = simulate(self.name, case_scenario(self.base, case, **controller), duration=self.end)
+        log = simulate(self.name, case_scenario(self.base, case, name=self.name, **controller), duration=self.end)
         return log, stage_metrics(log.time, log.signals["sensor_force"], self.base.test_bed)
 
 
@@ -191,8 +193,11 @@ def run_parasitic_force(
     logs: dict | None = None,
     out_dir=None,
     parameters: str = "",
+    scenario: str = SCENARIO,
 ) -> dict:
-    """The parasitic-force experiment (Figs. 9, 10) on the built-in scenario `five-link-parasitic-force`.
+    """The parasitic-force experiment (Figs. 9, 10) on `scenario` (default the built-in
+    `five-link-parasitic-force`; any scenario with a LinearStage test bed, as
+    `five-link-parasitic-force-paper-fit`, or a scenario file).
 
     Runs each of `cases` (keys of CASES: the paper's compensation settings), then `sweep_case` once
     per derivative filter cutoff in `cutoffs_hz` (controller.derivative_cutoff_hz; an empty sequence
@@ -204,6 +209,7 @@ def run_parasitic_force(
     each case's SimulationLog by case name (for plot_parasitic_force). With out_dir, the figures are
     written there (FIGURE_CASES, FIGURE_SWEEP) and the result gains "figures": {caption: path}.
     parameters: the device's parameter file or built-in set ("paper-fit"); "" for the scenario's.
+    ValueError for a scenario without a LinearStage test bed.
     """
     unknown = [case for case in (*cases, sweep_case) if case not in CASES]
     if unknown:
@@ -211,7 +217,10 @@ def run_parasitic_force(
     if duration is not None and not duration > 0:
         raise ValueError(f"duration must be positive (got {duration} s)")
     started = time.perf_counter()
-    name, base = load_scenario(SCENARIO)
+    name, base = load_scenario(scenario)
+    if not isinstance(base.test_bed, LinearStage):
+        raise ValueError(f"scenario {name!r} has a {type(base.test_bed).__name__} test bed; the parasitic-force "
+                         "experiment needs a LinearStage")
     if parameters:
         base = dataclasses.replace(base, parameters=str(parameters))
     end = base.duration if duration is None else float(duration)
@@ -224,7 +233,7 @@ def run_parasitic_force(
         if logs is not None:
             logs[case] = log
     sweep = _cutoff_sweep(runs, cutoffs_hz, sweep_case, results)
-    result = {"cases": results, "cutoff_sweep": sweep, "settings": _settings(base, end, cases, sweep_case),
+    result = {"cases": results, "cutoff_sweep": sweep, "settings": _settings(name, base, end, cases, sweep_case),
               "paper": PAPER}
     if out_dir is not None:
         result["figures"] = _write_figures(out_dir, logs, cases, sweep, sweep_case)
