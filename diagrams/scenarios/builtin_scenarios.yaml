@@ -66,6 +66,34 @@ five-link-parasitic-force:
     friction: {coulomb: [0.33, 0.33, 0.33], viscous: [0.002, 0.002, 0.002], smoothing_velocity: 0.05}
   test_bed: !LinearStage {}
 
+five-link-parasitic-force-paper-fit:
+  # five-link-parasitic-force with the paper-fit device (`parameters: paper-fit`) and the settings the paper
+  # does not print fitted to Fig. 10's four figures (docs/paper_fit.md; the fit is
+  # `python -m hapticsim.diagrams.studies.paper_fit.five_link`, which reads the bounds below). Each fitted
+  # value is tagged `[fit] FIGURE [bounds LOW, HIGH] why`; the other settings are five-link-parasitic-force's.
+  device: five-link
+  parameters: paper-fit
+  initial_q: [0.35, 0.6, -0.2]
+  duration: 0.82
+  controller:
+    gravity: false
+    inertia: false
+    friction: false
+    friction_estimate:
+      coulomb: [0.2144, 0.015, 0.015]  # N*m [fit] Fig. 10 (c) tail 0.4 N, derived from backend.friction.coulomb and the fitted fraction 0.49 of it [bounds 0, 0.6] from no estimate to the true level (the controller's estimate, printed nowhere)
+      viscous: [0.002, 0.002, 0.002]  # N*m*s/rad [chosen] as the true viscous friction
+      smoothing_velocity: 0.05  # rad/s [chosen] as five-link-parasitic-force
+    safety: {scale_saturated: false}
+  backend: !SimulatedDevice
+    encoder_counts_per_revolution: 8000  # counts per motor turn [fit] Fig. 10 (b) peak 1.0 N [bounds 2000, 8000] 500- to 2000-line quadrature encoders, those of this motor class whose counts give whole counts per joint turn at G = 10.7
+    friction:
+      coulomb: [0.4375, 0.0306, 0.0306]  # N*m per joint [fit] Fig. 10 (a), (b): joint 1 the tails 0.8 N, joints 2 and 3 the peaks 1.5 and 1.0 N [bounds 0.03, 0.6] from the motor's own friction through its gear (its no-load current, 69 mA for this 60.3 mN*m/A motor class, times K G: 0.04 N*m, less at the low speeds here) to a fifth of what a 5 A channel gives the joint (K G 5 A = 3.0-3.2 N*m), a tightly preloaded cable drive
+      viscous: [0.002, 0.002, 0.002]  # N*m*s/rad [chosen] as five-link-parasitic-force: 0.002 N*m at the tail's 0.9 rad/s, which Fig. 10 cannot tell from the Coulomb level
+      stribeck: [0.0, 0.0, 0.0]  # N*m [chosen] no breakaway excess: it adds to the onset of the peaks only, which the lightest arm already leaves at the paper's 1.5 N
+      smoothing_velocity: 0.05  # rad/s [chosen] as five-link-parasitic-force (it chatters at rest below that)
+  test_bed: !LinearStage
+    jerk_time: 0.05  # s [fit] Fig. 10 (b) peak 1.0 N [bounds 0.005, 0.05] the stage servo's acceleration ramp, from a stiff drive to half of the model's 0.1 s acceleration phase
+
 delta-hold:
   # The delta device under model-based gravity compensation (the projected statics of eq. (11), four
   # motors) at 1 kHz, nobody at the handle: the platform must stay where it was released (home).

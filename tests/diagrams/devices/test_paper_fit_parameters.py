@@ -78,7 +78,7 @@ def test_the_command_line_takes_the_name_wherever_it_takes_a_parameter_file():
 
 
 def test_the_parasitic_experiment_runs_the_paper_fit_device():
-    """The lighter paper-fit gripper: less of the handle's mass along x to accelerate, a smaller peak."""
+    """The lighter paper-fit gripper and arm tubes: less of the handle's mass along x to accelerate, a smaller peak."""
     runs = {name: run_parasitic_force(cases=("none",), cutoffs_hz=(), duration=0.3, parameters=name)
             for name in ("", "paper-fit")}
     assert runs["paper-fit"]["settings"]["parameters"] == "paper-fit"

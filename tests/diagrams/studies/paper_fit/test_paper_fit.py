@@ -15,8 +15,8 @@ from hapticsim.diagrams.studies.paper_fit.tags import fitted_values
 
 def test_the_tags_give_each_value_its_figures_and_bounds_and_say_what_is_derived():
     tags = fitted_values(five_link_sets()["paper-fit"])
-    assert [key for key, tag in tags.items() if not tag.derived] == ["M_G"]
-    assert all("Fig. 10 (a)" in tag.figures for tag in tags.values())
+    assert [key for key, tag in tags.items() if not tag.derived] == ["M_G", "M_Ar"]
+    assert all("Fig. 10 (a), (b)" in tag.figures for tag in tags.values())
     d = fitted_values(delta_sets()["paper-fit"])
     assert {"m_1", "m_e", "l_C3P1"} <= set(d) and not any(tag.derived for tag in d.values())
     assert all(tag.low <= tag.value <= tag.high for tag in (*tags.values(), *d.values()))
@@ -31,15 +31,19 @@ def test_a_value_without_a_tag_is_refused_naming_it(tmp_path):
 
 def test_link_a_is_built_as_the_default_file_builds_it():
     """With the default gripper, the default file's own numbers: the tube (0.15 kg at 0.155 m) and the 0.12 kg
-    gripper at the tip give L_ac 0.224 m and I_xxA 2.84e-3, I_yyA 5.2e-5 kg*m^2 (default_parameters.yaml)."""
+    gripper at the tip give L_ac 0.224 m and I_xxA 2.84e-3, I_yyA 5.2e-5 kg*m^2 (default_parameters.yaml); link
+    B, a uniform tube, I_xxB 1.23e-3 and I_yyB 1.7e-5."""
     defaults = get_device("five-link").load_parameters()
     built = five_link.link_a(defaults, defaults.M_G)
     assert built["L_ac"] == pytest.approx(defaults.L_ac, abs=5e-4)
     for key in ("I_xxA", "I_yyA", "I_zzA"):
         assert built[key] == pytest.approx(getattr(defaults, key), rel=0.01), key
-    # The shipped set is the same construction at its fitted M_G.
+    tube = five_link.arm(defaults, defaults.M_G, defaults.M_Ar)
+    assert tube["I_xxB"] * defaults.M_B / tube["M_B"] == pytest.approx(defaults.I_xxB, rel=0.01)
+    assert tube["I_yyB"] * defaults.M_B / tube["M_B"] == pytest.approx(defaults.I_yyB, rel=0.03)
+    # The shipped set is the same construction at its fitted M_G and tube mass M_Ar.
     fitted = get_device("five-link").load_parameters("paper-fit")
-    built = five_link.link_a(fitted, fitted.M_G)
+    built = five_link.link_a(fitted, fitted.M_G, fitted.M_Ar)
     assert built["L_ac"] == pytest.approx(fitted.L_ac, abs=1e-4)
     assert built["I_xxA"] == pytest.approx(fitted.I_xxA, rel=0.01)
 
