@@ -122,6 +122,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--json", help="also write the results here")
     evaluate.add_argument("--out", help="directory for the figures (default: out/evaluate)")
     evaluate.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
+    evaluate.add_argument("--scenario", help="the clamped-handle scenario of the bandwidth, resolution and force "
+                          "sweep (default five-link-force-display; five-link-force-display-paper-fit: the paper-fit "
+                          "device's clamp)")
     evaluate.set_defaults(run=cmd_evaluate)
 
     experiment = commands.add_parser("experiment", help="run one of the papers' experiments")

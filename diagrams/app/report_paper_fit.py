@@ -21,6 +21,8 @@ PAPER_FIT = "paper-fit"  # the built-in parameter sets' name (diagrams/devices/*
 # The parasitic-force rows run this scenario: the paper-fit device with the friction, encoders, stage and
 # friction estimate fitted to Fig. 10 (builtin_scenarios.yaml, diagrams/studies/paper_fit/five_link.py).
 PARASITIC_SCENARIO = "five-link-parasitic-force-paper-fit"
+# The evaluation's clamp for the paper-fit device: its stiffness fitted to Fig. 7 with the lighter arm.
+CLAMPED_SCENARIO = "five-link-force-display-paper-fit"
 # The delta grid study's spacings in this column: 10 mm alone takes most of the study's time.
 DELTA_SPACINGS_M = (0.015, 0.02, 0.025, 0.03, 0.04)
 NOT_RECOMPUTED = "not recomputed"
@@ -30,17 +32,15 @@ PAPER_FIT_NOTES = {
         "paper-fit column: the same figures with --params paper-fit (the five-link gripper and arm tube masses "
         "fitted to the parasitic peaks of Fig. 10, diagrams/devices/five_link/paper_fit_parameters.yaml), at quick "
         "settings; the parasitic rows run the scenario five-link-parasitic-force-paper-fit, where the joints' "
-        "friction, the encoders, the stage's jerk time and the friction estimate are fitted to Fig. 10 too.",
+        "friction, the encoders, the stage's jerk time and the friction estimate are fitted to Fig. 10 too, and "
+        "the clamped rows five-link-force-display-paper-fit, whose clamp's stiffness (not printed) is fitted to "
+        "the 70 Hz of Fig. 7 with the lighter arm.",
         "Out of reach of physical values: the 14 N and 5-6 N. The x force is motor 1's alone, K G I_max / r "
         "(3.0 N*m over the handle's distance from the yaw axis), which no mass changes; y and z are carried by "
         "motors 2 and 3 together (the paper's differential drive) at a short lever, up to 30 N at the best point "
         "and 10-17 N at maximum manipulability; a mass only moves force from one sense of an axis to the other "
         "through the gravity torque. The lengths and joint limits "
         "that set r are fitted to the workspace of Fig. 5 and stay.",
-        "Not reached with the paper-fit arm: the 70 Hz bandwidth. It is the clamp's resonance with the handle's "
-        "mass along y; the clamp's stiffness (3e4 N/m, not printed) was fitted to 70 Hz with the default masses, "
-        "and the arm light enough for the 1.5 N peak gives 85 Hz (99 Hz at the quick settings' four "
-        "frequencies); a 2e4 N/m clamp would give 70 Hz, but one clamp serves every device's evaluation.",
         "Not fitted: the 0.007 N resolution, the 12-bit DAC's step through J^-T at the measurement pose (the "
         "printed K and G, the workspace's lengths): the DAC's bit count is not printed but moves it by factors "
         "of two (13 bits: 4.5 mN), and the pose is the evaluation's, shared by its other figures (5 cm higher "
@@ -66,7 +66,7 @@ def paper_fit_results(out: Path, progress=None, workers: int | None = None) -> d
     progress = progress or (lambda message: None)
     out = Path(out)
     figures_dir = out / "paper-fit"
-    settings = EvaluationSettings.quick()
+    settings = dataclasses.replace(EvaluationSettings.quick(), clamped_scenario=CLAMPED_SCENARIO)
     progress("paper-fit: five-link evaluation (quick) ...")
     evaluation = evaluate_five_link(PAPER_FIT, settings, out_dir=figures_dir, progress=progress)
     progress("paper-fit: parasitic-force experiment ...")

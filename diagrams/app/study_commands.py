@@ -58,6 +58,9 @@ def cmd_evaluate(args) -> int:
     out = args.out or "out/evaluate"
     check_outputs(out_dir=out, json_path=args.json)
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
+    if args.scenario:
+        load_scenario(args.scenario)  # refuse an unknown name or a bad file before any work
+        settings.clamped_scenario = args.scenario
     result = evaluate_five_link(args.params, settings, out_dir=out, progress=Progress())
     return emit(result, args.json)
 

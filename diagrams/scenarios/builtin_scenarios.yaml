@@ -94,6 +94,24 @@ five-link-parasitic-force-paper-fit:
   test_bed: !LinearStage
     jerk_time: 0.05  # s [fit] Fig. 10 (b) peak 1.0 N [bounds 0.005, 0.05] the stage servo's acceleration ramp, from a stiff drive to half of the model's 0.1 s acceleration phase
 
+five-link-force-display-paper-fit:
+  # five-link-force-display with the paper-fit device: the clamp of `hapticsim evaluate five-link --params
+  # paper-fit --scenario five-link-force-display-paper-fit` (the bandwidth, resolution and force-sweep runs).
+  # The clamp's stiffness sets the y bandwidth's resonance with the handle's mass; the default 3e4 N/m was
+  # fitted to 70 Hz with the default masses, and the paper-fit arm is lighter (docs/paper_fit.md).
+  device: five-link
+  parameters: paper-fit
+  initial_q: [0.0, 0.6, -0.2]
+  duration: 1.5
+  desired_force: [0.0, 0.0, -3.0]
+  desired_force_start: 0.2
+  controller:
+    gravity: true
+  backend: !SimulatedDevice
+    friction: {coulomb: [0.02, 0.03, 0.03], viscous: [0.002, 0.002, 0.002]}
+  test_bed: !ForceClamp
+    stiffness: 2.03e4  # N/m [fit] Fig. 7 bandwidth 70 Hz [bounds 1.0e4, 1.0e5] force sensor and clamp: from a clamp on the handle's grip (0.1 mm at 1 N) to a stiff fixture near what the 1 ms explicit step integrates for the light arm (k h^2 / m = 0.7 at 0.14 kg)
+
 delta-hold:
   # The delta device under model-based gravity compensation (the projected statics of eq. (11), four
   # motors) at 1 kHz, nobody at the handle: the platform must stay where it was released (home).

@@ -12,9 +12,11 @@ import numpy as np
 from hapticsim.diagrams.devices.five_link.model import FiveLinkModel
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters
 from hapticsim.diagrams.devices.five_link.workspace import compute_workspace
+from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.simulation.run import simulate
 from hapticsim.diagrams.studies.evaluation import bandwidth, max_force, resolution, workspace
-from hapticsim.diagrams.studies.evaluation.clamped_handle import AXES, clamped_scenario
+from hapticsim.diagrams.studies.evaluation.clamped_handle import AXES, CLAMPED_SCENARIO, clamped_scenario
+from hapticsim.diagrams.test_beds import ForceClamp
 
 # A well-conditioned pose near the middle of the workspace (1/cond(J) = 0.56), where the paper's
 # force measurements would be made; theta1 = 0 so that x is carried by motor 1 alone.
@@ -41,6 +43,9 @@ class EvaluationSettings:
     resolution_levels: int = 130  # levels of the resolution staircase
     parasitic_cutoffs_hz: list[float] | None = None  # Hz, derivative cutoffs swept; None: the experiment's
     parasitic_duration_s: float | None = None  # s; None: the scenario's
+    # The clamped-handle scenario of the bandwidth, resolution and force-sweep runs (its ForceClamp's
+    # stiffness sets the bandwidth's resonance; five-link-force-display-paper-fit is the paper-fit device's)
+    clamped_scenario: str = CLAMPED_SCENARIO
 
     @classmethod
     def quick(cls) -> "EvaluationSettings":
@@ -57,12 +62,12 @@ class EvaluationSettings:
         return kwargs
 
 
-def _bandwidth_runner(axis: int, amplitude: float, pose, parameters: str):
+def bandwidth_runner(axis: int, amplitude: float, pose, parameters: str, scenario: str = CLAMPED_SCENARIO):
     force = np.zeros(3)
     force[axis] = amplitude
 
     def run(frequency_hz: float):
-        name, sc = clamped_scenario(pose, force, parameters=parameters,
+        name, sc = clamped_scenario(pose, force, scenario=scenario, parameters=parameters,
                                     desired_force_frequency_hz=float(frequency_hz))
         log = simulate(name, sc, duration=bandwidth.run_duration(frequency_hz))
         return log.time, log.signals["desired_force"][:, axis], log.signals["sensor_force"][:, axis]
@@ -70,16 +75,27 @@ def _bandwidth_runner(axis: int, amplitude: float, pose, parameters: str):
     return run
 
 
+def _evaluated_device(clamped_scenario: str, parameters_file) -> str:
+    """The parameter file ("" for the defaults) of the evaluated device: the one given, else the clamped
+    scenario's, so that the static analyses and every simulated measurement use the same device."""
+    _, clamp = load_scenario(clamped_scenario)
+    if not isinstance(clamp.test_bed, ForceClamp):
+        raise ValueError(f"the clamped scenario {clamped_scenario!r} has a {type(clamp.test_bed).__name__} "
+                         "test bed; the evaluation needs a ForceClamp")
+    return str(parameters_file or clamp.parameters or "")
+
+
 def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationSettings | None = None,
                        *, out_dir="out/evaluate", progress=None) -> dict:
     """Workspace, maximum continuous force, bandwidth and resolution, with a figure of each in out_dir.
 
-    parameters_file: the device's parameter file (None for the built-in defaults); the static analyses
-    and every simulated measurement use the same device.
+    parameters_file: the device's parameter file (None for the clamped scenario's, settings.clamped_scenario,
+    which is the built-in defaults in five-link-force-display); the static analyses and every simulated
+    measurement use the same device. ValueError for a clamped scenario without a ForceClamp.
     """
-    params = load_five_link_parameters(parameters_file)
-    parameters = str(parameters_file or "")
     settings = settings or EvaluationSettings()
+    parameters = _evaluated_device(settings.clamped_scenario, parameters_file)
+    params = load_five_link_parameters(parameters or None)
     progress = progress or (lambda message: None)
     out = Path(out_dir)
     model = FiveLinkModel(params)
@@ -102,7 +118,8 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
         limit = max_force.max_force_along(model, params, pose, max_force.DIRECTIONS["+" + axis])
         levels = np.linspace(0.0, 2.0 * limit, settings.sweep_levels + 1)[1:]
         progress(f"  force sweep along {axis} up to {levels[-1]:.1f} N")
-        sweeps.append(max_force.force_sweep(axis, levels, initial_q=pose, parameters=parameters))
+        sweeps.append(max_force.force_sweep(axis, levels, initial_q=pose, parameters=parameters,
+                                            scenario=settings.clamped_scenario))
     max_force.plot_force_sweep(sweeps, out / "max_force.png",
                                pose_names=[name for name, _ in SWEEP_POSES.values()])
     figures["Commanded against measured force (Fig. 6) at the sweep poses (x: measurement pose; y, z: "
@@ -112,14 +129,16 @@ def evaluate_five_link(parameters_file: str | None = None, settings: EvaluationS
     for axis, index in AXES.items():
         progress(f"bandwidth along {axis} ...")
         responses.append(bandwidth.stepped_sine(
-            _bandwidth_runner(index, settings.bandwidth_amplitude_N, MEASUREMENT_POSE, parameters),
+            bandwidth_runner(index, settings.bandwidth_amplitude_N, MEASUREMENT_POSE, parameters,
+                              settings.clamped_scenario),
             settings.bandwidth_frequencies_hz, axis))
     bandwidth.plot_frequency_responses(responses, out / "bandwidth.png")
     figures["Force response (Fig. 7)"] = str(out / "bandwidth.png")
 
     progress("force resolution ...")
     measured = resolution.measured_resolution("y", initial_q=list(MEASUREMENT_POSE),
-                                              levels=settings.resolution_levels, parameters=parameters)
+                                              levels=settings.resolution_levels, parameters=parameters,
+                                              scenario=settings.clamped_scenario)
     predicted = resolution.predicted_resolution(model, params, MEASUREMENT_POSE, "y", resolution.dac_step_for())
     resolution.plot_staircase(measured.staircase, out / "resolution.png", predicted_N=predicted)
     figures["Small force steps (Fig. 8)"] = str(out / "resolution.png")

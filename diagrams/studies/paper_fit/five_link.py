@@ -1,8 +1,9 @@
 """The fit of the five-link device's `paper-fit` set (diagrams/devices/five_link/paper_fit_parameters.yaml) and
 of the scenario `five-link-parasitic-force-paper-fit` (builtin_scenarios.yaml) to the parasitic force of the
-five-link paper's Fig. 10, within the bounds the two files state beside each value.
+five-link paper's Fig. 10, within the bounds the files state beside each value, and of the clamp of
+`five-link-force-display-paper-fit` to Fig. 7's bandwidth with the fitted device.
 
-    python -m hapticsim.diagrams.studies.paper_fit.five_link   (JSON on stdout; about ten minutes of one core)
+    python -m hapticsim.diagrams.studies.paper_fit.five_link   (JSON on stdout; about twelve minutes of one core)
 
 Targets (Section 4.2; diagrams/common/reference.py): the tared peak 1.5 N without compensation (Fig. 10 (a))
 and 1.0 N with the dynamics compensator (b), the tail 0.8 N in both ("Coulomb friction force remains same"),
@@ -21,6 +22,10 @@ nothing else:
    the default masses. The grid point whose fit leaves the smallest cost is kept.
 2. With those, a bounded scalar search (minimize_scalar, "bounded") of the estimate's fraction of the true
    Coulomb level (the same for each joint; [0, 1], from no estimate to the true friction) for the 0.4 N tail.
+3. The lighter arm raises the y bandwidth of the clamped handle (Fig. 7: the clamp's resonance with the
+   handle's mass along y), so the clamp's stiffness in the scenario five-link-force-display-paper-fit, which
+   the paper does not print either, is refitted to 70 Hz with the fitted file: a bounded scalar search
+   (fit_clamp) on the evaluation's stepped sine at its full frequencies.
 Link A's centre of mass and inertias follow M_G and M_Ar as default_parameters.yaml builds them (link_a), link
 B's follow M_B (a uniform tube). The fit is not unique (six values for three independent figures: the two
 tails move together); docs/paper_fit.md says which values end at a bound and why.
@@ -28,6 +33,7 @@ tails move together); docs/paper_fit.md says which values end at a bound and why
 
 import dataclasses
 import json
+import re
 import tempfile
 from pathlib import Path
 
@@ -36,13 +42,17 @@ from scipy.optimize import least_squares, minimize_scalar
 
 from hapticsim.diagrams.common.reference import FIVE_LINK
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters, named_parameter_sets
-from hapticsim.diagrams.scenarios.scenario import load_scenario
+from hapticsim.diagrams.scenarios.scenario import builtin_scenarios_text, load_scenario
 from hapticsim.diagrams.simulation.run import simulate
+from hapticsim.diagrams.studies.evaluation import bandwidth
+from hapticsim.diagrams.studies.evaluation.five_link import MEASUREMENT_POSE, EvaluationSettings, bandwidth_runner
 from hapticsim.diagrams.studies.evaluation.parasitic_force import SCENARIO, case_scenario
-from hapticsim.diagrams.studies.paper_fit.tags import fitted_values, scenario_fitted_values
+from hapticsim.diagrams.studies.paper_fit.tags import fitted_values, scenario_block, scenario_fitted_values
 from hapticsim.diagrams.test_beds.linear_stage import stage_metrics
 
 FIT_SCENARIO = "five-link-parasitic-force-paper-fit"
+CLAMP_SCENARIO = "five-link-force-display-paper-fit"  # the evaluation's clamp for the paper-fit device (Fig. 7)
+STIFFNESS = "test_bed.stiffness"
 TUBE_CENTRE_M = 0.155  # m, link A's tube centred on its 0.31 m (default_parameters.yaml's construction)
 TUBE_RADIUS_M = 0.012  # m
 GRIPPER_RADIUS_M = 0.025  # m, the gripper as a solid sphere at the tip
@@ -200,6 +210,39 @@ def grid() -> list[tuple[int, float]]:
     return [(c, t) for c in counts for t in jerks]
 
 
+def clamp_scenario_file(stiffness: float, directory, device: dict | None = None) -> str:
+    """CLAMP_SCENARIO as a scenario file in directory, with the clamp's stiffness set (N/m) and, if given, the
+    device file's values (else the shipped paper-fit set)."""
+    lines = [line[2:] for line in scenario_block(builtin_scenarios_text(), CLAMP_SCENARIO)]
+    text = re.sub(r"^(\s*stiffness:) \S+", rf"\1 {float(stiffness)!r}", "\n".join(lines), flags=re.M)
+    if device is not None:
+        parameters = Path(directory) / "parameters.yaml"
+        parameters.write_text("".join(f"{key}: {float(value)!r}\n" for key, value in device.items()))
+        text = re.sub(r"^parameters: \S+", f"parameters: {parameters}", text, flags=re.M)
+    path = Path(directory) / "clamp.yaml"
+    path.write_text(text + "\n")
+    return str(path)
+
+
+def clamp_bandwidth(stiffness: float, frequencies_hz=None, device: dict | None = None) -> float:
+    """The paper-fit device's (or these device values') y bandwidth (Hz) on CLAMP_SCENARIO's clamp at this
+    stiffness, by the evaluation's stepped sine (its full frequencies unless given)."""
+    frequencies_hz = frequencies_hz or EvaluationSettings().bandwidth_frequencies_hz
+    with tempfile.TemporaryDirectory() as tmp:
+        runner = bandwidth_runner(1, 1.0, MEASUREMENT_POSE, "", clamp_scenario_file(stiffness, tmp, device))
+        return float(bandwidth.stepped_sine(runner, frequencies_hz, "y").bandwidth_hz)
+
+
+def fit_clamp(device: dict | None = None, *, xatol: float = 100.0) -> float:
+    """The clamp's stiffness (N/m, three figures) for Fig. 7's 70 Hz with these device values (default the
+    shipped paper-fit set), by a bounded scalar search over the scenario's bounds."""
+    tag = scenario_fitted_values(CLAMP_SCENARIO)[STIFFNESS]
+    target = FIVE_LINK["bandwidth_Hz"].value
+    result = minimize_scalar(lambda k: (clamp_bandwidth(k, device=device) - target) ** 2, bounds=(tag.low, tag.high),
+                             method="bounded", options={"xatol": xatol})
+    return float(f"{result.x:.3g}")
+
+
 def fit(params=None, *, progress=None) -> dict:
     """{"device", "scenario", "figures", "paper", "steps"}: the values to ship (rounded as shipped), the
     figures they give (every case's metrics) and the paper's, and each grid point's step-1 result."""
@@ -225,4 +268,8 @@ def fit(params=None, *, progress=None) -> dict:
 if __name__ == "__main__":
     import sys
 
-    print(json.dumps(fit(progress=lambda line: print(line, file=sys.stderr, flush=True)), indent=1))
+    result = fit(progress=lambda line: print(line, file=sys.stderr, flush=True))
+    stiffness = fit_clamp(result["device"])  # the clamp follows the fitted masses
+    result["clamp"] = {STIFFNESS: stiffness, "bandwidth_y_Hz": clamp_bandwidth(stiffness, device=result["device"]),
+                       "paper_Hz": FIVE_LINK["bandwidth_Hz"].value}
+    print(json.dumps(result, indent=1))

@@ -51,7 +51,7 @@ def fitted_values(path: str | Path) -> dict[str, FittedValue]:
 _LINE = re.compile(r"^(?P<indent> *)(?P<key>\w+):")
 
 
-def _scenario_block(text: str, name: str) -> list[str]:
+def scenario_block(text: str, name: str) -> list[str]:
     """The lines of the built-in scenario `name` (its top-level key to the next one)."""
     lines = text.splitlines()
     start = next((i for i, line in enumerate(lines) if line.startswith(f"{name}:")), None)
@@ -72,7 +72,7 @@ def scenario_fitted_values(name: str) -> dict[str, FittedValue]:
     them; ValueError for a `[fit]` line without bounds or a scenario without any."""
     _, scenario = load_scenario(name)
     path, out = [], {}  # path: (indent, key) of the mappings above the current line
-    for line in _scenario_block(builtin_scenarios_text(), name):
+    for line in scenario_block(builtin_scenarios_text(), name):
         match = _LINE.match(line)
         if match is None:
             continue

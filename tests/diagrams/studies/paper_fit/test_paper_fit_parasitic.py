@@ -1,6 +1,6 @@
-"""The paper-fit parasitic-force scenario (five-link-parasitic-force-paper-fit): its `[fit]` tags read back,
-every fitted value within its bounds, and Fig. 10's four figures within 15 % at the experiment's own settings
-(docs/paper_fit.md)."""
+"""The paper-fit scenarios: five-link-parasitic-force-paper-fit (its `[fit]` tags read back, every fitted value
+within its bounds, and Fig. 10's four figures within 15 % at the experiment's own settings) and the clamp
+five-link-force-display-paper-fit (Fig. 7's 70 Hz); docs/paper_fit.md."""
 
 import numpy as np
 import pytest
@@ -70,10 +70,24 @@ def test_the_paper_fit_scenario_lands_the_four_fig_10_figures_within_15_percent(
         set(_missed(default))
 
 
-def test_the_command_line_runs_a_named_scenario_and_refuses_one_without_a_stage(tmp_path):
+def test_the_command_line_refuses_a_scenario_without_the_test_bed_it_needs(tmp_path):
     for args, message in ((["parasitic-force", "--scenario", "five-link-hold"], "LinearStage"),
                           (["parasitic-force", "--scenario", "five-link-parasitic"], "unknown scenario"),
                           (["gravity-compensation", "--scenario", five_link.FIT_SCENARIO],
                            "--scenario applies only to parasitic-force")):
         result = run_cli("experiment", *args, "--out", str(tmp_path))
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr, result.stderr
+    result = run_cli("evaluate", "five-link", "--scenario", "five-link-hold", "--out", str(tmp_path))
+    assert result.returncode == 2 and "ForceClamp" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_the_paper_fit_clamp_lands_fig_7_where_the_default_clamp_does_not():
+    """The clamp's stiffness, tagged like the parasitic scenario's values, gives the lighter arm the paper's
+    70 Hz along y (at the quick settings' frequencies); the default clamp's 3e4 N/m, fitted to the default
+    masses, gives it more than 15 % above."""
+    (tag,) = scenario_fitted_values(five_link.CLAMP_SCENARIO).values()
+    assert tag.key == five_link.STIFFNESS and "Fig. 7" in tag.figures and tag.low <= tag.value <= tag.high
+    paper = FIVE_LINK["bandwidth_Hz"].value
+    quick = [10, 40, 70, 150]
+    assert abs(five_link.clamp_bandwidth(tag.value, quick) - paper) <= 0.15 * paper
+    assert five_link.clamp_bandwidth(3.0e4, quick) > 1.15 * paper
