@@ -3,7 +3,7 @@ of the scenario `five-link-parasitic-force-paper-fit` (builtin_scenarios.yaml) t
 five-link paper's Fig. 10, within the bounds the files state beside each value, and of the clamp of
 `five-link-force-display-paper-fit` to Fig. 7's bandwidth with the fitted device.
 
-    python -m hapticsim.diagrams.studies.paper_fit.five_link   (JSON on stdout; about twelve minutes of one core)
+    python -m hapticsim.diagrams.studies.paper_fit.five_link   (JSON on stdout; about ten minutes of one core)
 
 Targets (Section 4.2; diagrams/common/reference.py): the tared peak 1.5 N without compensation (Fig. 10 (a))
 and 1.0 N with the dynamics compensator (b), the tail 0.8 N in both ("Coulomb friction force remains same"),
