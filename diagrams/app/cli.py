@@ -122,6 +122,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--json", help="also write the results here")
     evaluate.add_argument("--out", help="directory for the figures (default: out/evaluate)")
     evaluate.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
+    evaluate.add_argument("--scenario", help="the clamped-handle scenario of the bandwidth, resolution and force "
+                          "sweep (default five-link-force-display; five-link-force-display-paper-fit: the paper-fit "
+                          "device's clamp)")
     evaluate.set_defaults(run=cmd_evaluate)
 
     experiment = commands.add_parser("experiment", help="run one of the papers' experiments")
@@ -139,6 +142,9 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
     experiment.add_argument("--params", help="parasitic-force, gravity-compensation, force-display: the device's "
                             "parameter file, or a built-in set (paper-fit)")
+    experiment.add_argument("--scenario", help="parasitic-force: the scenario to run, a built-in name or a YAML "
+                            "file with a LinearStage test bed (default five-link-parasitic-force; "
+                            "five-link-parasitic-force-paper-fit: the paper-fit device and settings)")
     experiment.add_argument("--grid", help="delta experiments: the passive-fitted calibration grid for the combined "
                             "compensation (default: calibrate the region the experiment uses)")
     experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2); "
