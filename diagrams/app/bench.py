@@ -38,16 +38,17 @@ from hapticsim.hardware.station_contract import ENCODER_ANGLE, MOTOR_CURRENT
 from hapticsim.systems.compensation.grid_interpolation import GridInterpolator
 
 
-def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
+def controller_tick_us(ticks: int = 3000, warmup: int = 300, *, supervised: bool = True) -> dict:
     """Wall time of one 1 kHz update of the whole five-link chain (every term on), in microseconds.
 
     The controller runs alone on a moving encoder signal; one tick is what the hardware loop does:
     a new encoder reading, the motor-current command computed from it, then the discrete updates
-    (filters, fault latch) of that instant, which reuse the values just computed.
+    (filters, fault latch) of that instant, which reuse the values just computed. supervised=False
+    times the same chain without its safety layer (supervisor, reading guard, handle speed).
     """
     params = load_five_link_parameters()
     config = ControllerConfig(gravity=True, inertia=True, coriolis=True, friction=True)
-    controller = make_five_link_controller(params, config)
+    controller = make_five_link_controller(params, config, supervised=supervised)
     context = controller.CreateDefaultContext()
     encoder = controller.GetInputPort(ENCODER_ANGLE)
     controller.GetInputPort(DESIRED_FORCE).FixValue(context, np.array([1.0, 0.5, -0.5]))
@@ -67,6 +68,27 @@ def controller_tick_us(ticks: int = 3000, warmup: int = 300) -> dict:
         samples.append(time.perf_counter() - start)
     samples = np.array(samples[warmup:]) * 1e6
     return {"median": float(np.median(samples)), "p99": float(np.percentile(samples, 99)), "ticks": ticks}
+
+
+def safety_layer_share(repetitions: int = 3) -> tuple[dict, dict]:
+    """(controller_tick_us, safety_layer): the tick with and without the safety layer, timed in turn.
+
+    safety_layer: unsupervised_tick_us (the median run of the chain without supervisor, reading guard and
+    handle speed) and share, the median over the pairs of 1 - unsupervised / supervised tick: what the
+    layer costs of a tick, a ratio that moves little with the machine's load.
+    """
+    supervised, unsupervised = [], []
+    for _ in range(repetitions):
+        supervised.append(controller_tick_us())
+        unsupervised.append(controller_tick_us(supervised=False))
+    shares = [1.0 - u["median"] / s["median"] for s, u in zip(supervised, unsupervised)]
+
+    def middle(runs):
+        return sorted(runs, key=lambda run: run["median"])[len(runs) // 2]
+
+    tick = middle(supervised)
+    return tick, {"unsupervised_tick_us": middle(unsupervised), "share": statistics.median(shares),
+                  "shares": shares, "supervised_medians_us": [run["median"] for run in supervised]}
 
 
 def realtime_factor(scenario_name: str, repetitions: int = 3, duration: float = 5.0) -> dict:
@@ -222,9 +244,10 @@ def realtime_loop(duration: float = 10.0) -> dict:
 
 
 def run_bench(progress=print) -> dict:
-    progress("controller tick ...")
-    tick = controller_tick_us()
-    progress(f"  median {tick['median']:.1f} us, p99 {tick['p99']:.1f} us")
+    progress("controller tick, and the same chain without its safety layer, in turn ...")
+    tick, safety = safety_layer_share()
+    progress(f"  median {tick['median']:.1f} us, p99 {tick['p99']:.1f} us; without the safety layer "
+             f"{safety['unsupervised_tick_us']['median']:.1f} us (the layer: {100 * safety['share']:.0f} % of a tick)")
     loops = {}
     for device, scenario in (("five_link", "five-link-hold"), ("delta", "delta-hold")):
         progress(f"closed loop ({scenario}) and its plant alone, in turn ...")
@@ -252,7 +275,8 @@ def run_bench(progress=print) -> dict:
     if realtime["machine"]:
         progress(f"  beside it, an empty loop's longest period {realtime['machine']['longest_period_ms']:.1f} ms, "
                  f"{realtime['machine']['periods_over_ms']['20']} over 20 ms")
-    return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick, "realtime_loop": realtime,
+    return {"calibration_vertices_per_s": calibration, "controller_tick_us": tick, "safety_layer": safety,
+            "realtime_loop": realtime,
             "five_link_realtime_factor": loops["five_link"]["closed_loop"]["median"],
             "delta_realtime_factor": loops["delta"]["closed_loop"]["median"],
             "delta_operator_hand_realtime_factor": hand["median"],

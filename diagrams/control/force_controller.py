@@ -129,6 +129,28 @@ def _add_guard_and_speed(builder, config, n, fast, force_map, derivative, superv
     return guard, speed
 
 
+def _unsupervised(name, builder, config, n, K, G, derivative, rendering, compensator) -> Diagram:
+    """The chain without its safety layer (make_force_controller's supervised=False)."""
+    total = builder.AddNamedSystem("torque_sum", Adder(2, n))
+    stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
+        torque_constant=K, gear_ratio=G, max_current=config.max_current,
+        dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
+    builder.ExportInput(derivative.GetInputPort("joint_angle"), ENCODER_ANGLE)
+    for consumer in (rendering, compensator):
+        builder.ConnectInput(ENCODER_ANGLE, consumer.GetInputPort("joint_angle"))
+    builder.ExportInput(rendering.GetInputPort("desired_force"), DESIRED_FORCE)
+    builder.Connect(derivative.GetOutputPort("joint_velocity"), compensator.GetInputPort("joint_velocity"))
+    builder.Connect(derivative.GetOutputPort("joint_acceleration"), compensator.GetInputPort("joint_acceleration"))
+    builder.Connect(rendering.GetOutputPort("joint_torque"), total.get_input_port(0))
+    builder.Connect(compensator.GetOutputPort("compensation_torque"), total.get_input_port(1))
+    builder.Connect(total.get_output_port(), stage.GetInputPort("joint_torque"))
+    builder.ExportOutput(stage.GetOutputPort("motor_current"), MOTOR_CURRENT)
+    builder.ExportOutput(stage.GetOutputPort("fault"), FAULT)
+    diagram = builder.Build()
+    diagram.set_name(name)
+    return diagram
+
+
 def make_force_controller(
     name: str,
     config: ControllerConfig,
@@ -145,6 +167,7 @@ def make_force_controller(
     force_limit_N: float = DEFAULT_FORCE_LIMIT_N,
     speed_limit_m_s: float = DEFAULT_SPEED_LIMIT_M_S,
     fast_model: FastModelSystems | None = None,
+    supervised: bool = True,
 ) -> Diagram:
     """Inputs encoder_angle (n, rad), desired_force (3, N, base frame); outputs motor_current (n, A), fault.
 
@@ -159,6 +182,11 @@ def make_force_controller(
 
     fast_model, if given, puts the device's Drake systems in place of the Python ones built on the
     callables: the same ports and the same values to rounding, evaluated in C++.
+
+    supervised=False leaves the safety layer out (supervisor, reading guard, handle speed): the rendered
+    and compensation torques go to the current stage through an Adder, and the only outputs are
+    motor_current and fault (the stage's NaN latch). It is what `hapticsim bench` times to measure the
+    layer's share of a tick; nothing should drive a device with it.
     """
     config.validate()
     for term, on, function in (("gravity", config.gravity, gravity_torque), ("inertia", config.inertia, mass_matrix),
@@ -177,6 +205,10 @@ def make_force_controller(
     if grid_gravity is not None and not config.gravity:
         raise ValueError("a gravity grid needs controller.gravity on")
     K, G = np.asarray(torque_constant, dtype=float), np.asarray(gear_ratio, dtype=float)
+    if not supervised:
+        if grid_gravity is not None:
+            raise ValueError("the chain without its safety layer takes no gravity grid")
+        return _unsupervised(name, builder, config, n, K, G, derivative, rendering, compensator)
     supervisor = builder.AddNamedSystem("safety_supervisor", SafetySupervisor(
         n, config.period, config.max_current * K * G,
         **config.safety.resolved(force_limit_N, speed_limit_m_s)))

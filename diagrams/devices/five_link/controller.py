@@ -26,9 +26,12 @@ SPEED_LIMIT_M_S = 3.0
 
 
 def make_five_link_controller(
-    params: FiveLinkParameters, config: ControllerConfig, model: FiveLinkModel | None = None
+    params: FiveLinkParameters, config: ControllerConfig, model: FiveLinkModel | None = None, *,
+    supervised: bool = True,
 ) -> Diagram:
-    """Inputs encoder_angle (3, rad), desired_force (3, N, base frame); outputs motor_current (3, A), fault."""
+    """Inputs encoder_angle (3, rad), desired_force (3, N, base frame); outputs motor_current (3, A), fault.
+
+    supervised: as make_force_controller's (False: no safety layer, for `hapticsim bench` alone)."""
     model = model or FiveLinkModel(params)
     grid = grid_gravity_compensator(config, "five-link", params, passive=False, num_motors=3,
                                     position_of=model.handle_position,
@@ -40,7 +43,7 @@ def make_five_link_controller(
         gravity_torque=model.gravity_torque, mass_matrix=model.mass_matrix, coriolis=model.coriolis,
         reflected_inertia=model.rotor_inertia_reflected(), torque_constant=params.K, gear_ratio=params.G,
         grid_gravity=grid, force_limit_N=FORCE_LIMIT_N, speed_limit_m_s=SPEED_LIMIT_M_S,
-        fast_model=_fast_model(model),
+        fast_model=_fast_model(model), supervised=supervised,
     )
 
 
