@@ -129,12 +129,16 @@ def _add_guard_and_speed(builder, config, n, fast, force_map, derivative, superv
     return guard, speed
 
 
+def _current_stage(config, K, G) -> MotorCurrentStage:
+    return MotorCurrentStage(torque_constant=K, gear_ratio=G, max_current=config.max_current,
+                             dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current),
+                             period=config.period)
+
+
 def _unsupervised(name, builder, config, n, K, G, derivative, rendering, compensator) -> Diagram:
     """The chain without its safety layer (make_force_controller's supervised=False)."""
     total = builder.AddNamedSystem("torque_sum", Adder(2, n))
-    stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
-        torque_constant=K, gear_ratio=G, max_current=config.max_current,
-        dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
+    stage = builder.AddNamedSystem("motor_current_stage", _current_stage(config, K, G))
     builder.ExportInput(derivative.GetInputPort("joint_angle"), ENCODER_ANGLE)
     for consumer in (rendering, compensator):
         builder.ConnectInput(ENCODER_ANGLE, consumer.GetInputPort("joint_angle"))
@@ -212,9 +216,7 @@ def make_force_controller(
     supervisor = builder.AddNamedSystem("safety_supervisor", SafetySupervisor(
         n, config.period, config.max_current * K * G,
         **config.safety.resolved(force_limit_N, speed_limit_m_s)))
-    stage = builder.AddNamedSystem("motor_current_stage", MotorCurrentStage(
-        torque_constant=K, gear_ratio=G, max_current=config.max_current,
-        dac_resolution=dac_resolution_for_bits(config.dac_bits, config.max_current), period=config.period))
+    stage = builder.AddNamedSystem("motor_current_stage", _current_stage(config, K, G))
     guard, speed = _add_guard_and_speed(builder, config, n, fast, force_map, derivative, supervisor)
     builder.ExportInput(guard.get_input_port(), ENCODER_ANGLE)
     angles = guard.GetOutputPort("joint_angle")
