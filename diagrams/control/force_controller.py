@@ -135,8 +135,12 @@ def _current_stage(config, K, G) -> MotorCurrentStage:
                              period=config.period)
 
 
-def _unsupervised(name, builder, config, n, K, G, derivative, rendering, compensator) -> Diagram:
-    """The chain without its safety layer (make_force_controller's supervised=False)."""
+def _unsupervised(name, builder, config, n, K, G, derivative, rendering, compensator, grid_gravity) -> Diagram:
+    """The chain without its safety layer (make_force_controller's supervised=False): no supervisor, reading
+    guard or handle speed; the rendered and compensation torques summed into the current stage, whose
+    motor_current and fault (its NaN latch) are the only outputs."""
+    if grid_gravity is not None:
+        raise ValueError("the chain without its safety layer takes no gravity grid")
     total = builder.AddNamedSystem("torque_sum", Adder(2, n))
     stage = builder.AddNamedSystem("motor_current_stage", _current_stage(config, K, G))
     builder.ExportInput(derivative.GetInputPort("joint_angle"), ENCODER_ANGLE)
@@ -185,12 +189,8 @@ def make_force_controller(
     calibration-based compensation); it needs config.gravity on.
 
     fast_model, if given, puts the device's Drake systems in place of the Python ones built on the
-    callables: the same ports and the same values to rounding, evaluated in C++.
-
-    supervised=False leaves the safety layer out (supervisor, reading guard, handle speed): the rendered
-    and compensation torques go to the current stage through an Adder, and the only outputs are
-    motor_current and fault (the stage's NaN latch). It is what `hapticsim bench` times to measure the
-    layer's share of a tick; nothing should drive a device with it.
+    callables: the same ports and the same values to rounding, evaluated in C++. supervised=False: no safety
+    layer (_unsupervised), for `hapticsim bench` to time its share of a tick; never for a device.
     """
     config.validate()
     for term, on, function in (("gravity", config.gravity, gravity_torque), ("inertia", config.inertia, mass_matrix),
@@ -210,9 +210,7 @@ def make_force_controller(
         raise ValueError("a gravity grid needs controller.gravity on")
     K, G = np.asarray(torque_constant, dtype=float), np.asarray(gear_ratio, dtype=float)
     if not supervised:
-        if grid_gravity is not None:
-            raise ValueError("the chain without its safety layer takes no gravity grid")
-        return _unsupervised(name, builder, config, n, K, G, derivative, rendering, compensator)
+        return _unsupervised(name, builder, config, n, K, G, derivative, rendering, compensator, grid_gravity)
     supervisor = builder.AddNamedSystem("safety_supervisor", SafetySupervisor(
         n, config.period, config.max_current * K * G,
         **config.safety.resolved(force_limit_N, speed_limit_m_s)))
