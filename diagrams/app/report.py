@@ -8,6 +8,7 @@ numbers.
 
 import dataclasses
 import html
+import math
 from pathlib import Path
 
 from hapticsim.diagrams.app.progress import Progress
@@ -41,12 +42,25 @@ def _sweep_limits(sweeps: dict) -> str:
                      + ", ".join(f"{t:.2g}" for t in sweep["q"]) + " rad)" for axis, sweep in sweeps.items())
 
 
+def _bandwidths(evaluation: dict) -> str:
+    """Per axis, the -3 dB frequency, or "> F Hz" where the gain never fell that low up to the highest F measured
+    (bandwidth.py gives nan there)."""
+    gains = evaluation["details"].get("bandwidth_gain", {})
+    parts = []
+    for axis, hz in evaluation["bandwidth_Hz"].items():
+        if hz is not None and math.isnan(hz):
+            measured = gains.get(axis, {}).get("frequency_Hz", [])
+            parts.append(f"{axis} > {max(measured):g} Hz" if measured else f"{axis} n/a")
+        else:
+            parts.append(f"{axis} {_fmt(hz)} Hz")
+    return ", ".join(parts)
+
+
 def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, str, str]]:
     """(quantity, paper, hapticsim, how it was obtained) for the report's table."""
     ext = evaluation["workspace_m"]
     best = evaluation["max_continuous_force_N"]
     manip = evaluation["max_manipulability_force_N"]
-    bw = evaluation["bandwidth_Hz"]
     cases = parasitic["cases"]
     paper = {key: figure.printed for key, figure in FIVE_LINK.items()}
     return [
@@ -65,7 +79,7 @@ def comparison_rows(evaluation: dict, parasitic: dict) -> list[tuple[str, str, s
         ("Force sweep beyond saturation (Fig. 6 panels)", "x stays at its maximum; y, z fall beyond it",
          _sweep_limits(evaluation["details"]["force_sweep"]),
          "clamped handle, commanded force swept to twice the static limit at two fixed poses, neither of the rows above"),
-        ("Force bandwidth (-3 dB)", paper["bandwidth_Hz"], ", ".join(f"{k} {_fmt(v)} Hz" for k, v in bw.items()),
+        ("Force bandwidth (-3 dB)", paper["bandwidth_Hz"], _bandwidths(evaluation),
          "stepped sine on the clamped handle through the whole chain"),
         ("Force resolution", paper["force_resolution_N"], f"{_fmt(evaluation['force_resolution_N'])} N",
          "smallest command step giving a distinguishable measured step (12-bit DAC)"),

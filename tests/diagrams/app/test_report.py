@@ -185,3 +185,13 @@ def test_report_sets_the_paper_fit_column_beside_its_own(report_dir):
     # The fit moves the delta's passive optimum to the paper's (Fig. 5), within 15 %.
     paper = DELTA["passive_f_n_N"].value
     assert abs(fitted["delta_passive"]["chosen"]["f_n_N"] - paper) <= 0.15 * paper
+
+
+def test_a_bandwidth_beyond_the_measured_frequencies_reads_as_above_the_highest():
+    # bandwidth.py gives nan where the gain never falls to -3 dB within the frequencies measured.
+    from hapticsim.diagrams.app.report import _bandwidths
+
+    gain = {"frequency_Hz": [10.0, 40.0, 70.0, 150.0], "gain": [1.0, 1.2, 1.3, 0.9]}
+    evaluation = {"bandwidth_Hz": {"x": float("nan"), "y": 69.93, "z": float("nan")},
+                  "details": {"bandwidth_gain": {"x": gain, "y": gain, "z": gain}}}
+    assert _bandwidths(evaluation) == "x > 150 Hz, y 69.9 Hz, z > 150 Hz"
