@@ -50,8 +50,10 @@ def schema_field_names(schema) -> set[str]:
     return {f.name for f in dataclasses.fields(schema)}
 
 
-def check_against_schema(node: yaml.MappingNode, schema, path, prefix: str = "") -> None:
+def check_against_schema(node: yaml.MappingNode, schema, path, prefix: str = "", *, lines: bool = True) -> None:
     """Refuses, naming key and line, a key the dataclass `schema` lacks or a value of the wrong kind.
+
+    path names the source in the message (a file, or `--set KEY` with lines False: no line numbers).
 
     The kinds checked: a number (float or int field), a list (and a list of numbers for list[float]),
     a boolean, a string, a nested dataclass, and a tagged union (the tag names one of its classes).
@@ -61,13 +63,13 @@ def check_against_schema(node: yaml.MappingNode, schema, path, prefix: str = "")
     names = schema_field_names(schema)
     for key_node, value_node in node.value:
         key = key_node.value
-        where = f"{path} line {key_node.start_mark.line + 1}"
+        where = f"{path} line {key_node.start_mark.line + 1}" if lines else str(path)
         if key not in names:
             raise InputFileError(f"{where}: unknown key {prefix}{key} (known: {', '.join(sorted(names))})")
-        _check_value(value_node, hints[key], path, f"{prefix}{key}", where)
+        _check_value(value_node, hints[key], path, f"{prefix}{key}", where, lines)
 
 
-def _check_value(node, annotation, path, key: str, where: str) -> None:
+def _check_value(node, annotation, path, key: str, where: str, lines: bool = True) -> None:
     origin = typing.get_origin(annotation)
     if origin in (typing.Union, types.UnionType):
         classes = {cls.__name__: cls for cls in typing.get_args(annotation) if dataclasses.is_dataclass(cls)}
@@ -77,19 +79,19 @@ def _check_value(node, annotation, path, key: str, where: str) -> None:
             choices = ", ".join(f"!{name}" for name in classes)
             raise InputFileError(f"{where}: {key} needs a tag, one of {choices} (got {_shown(node)})")
         if isinstance(node, yaml.MappingNode):
-            check_against_schema(node, classes[tag], path, prefix=f"{key}.")
+            check_against_schema(node, classes[tag], path, prefix=f"{key}.", lines=lines)
         return
     if dataclasses.is_dataclass(annotation):
         if not isinstance(node, yaml.MappingNode):
             raise InputFileError(f"{where}: {key} holds `key: value` entries (got {_shown(node)})")
-        check_against_schema(node, annotation, path, prefix=f"{key}.")
+        check_against_schema(node, annotation, path, prefix=f"{key}.", lines=lines)
         return
     if origin is list:
         if not isinstance(node, yaml.SequenceNode):
             raise InputFileError(f"{where}: {key} must be a list, e.g. [1.0, 2.0] (got {_shown(node)})")
         (item,) = typing.get_args(annotation) or (object,)
         for element in node.value:
-            _check_value(element, item, path, f"{key} entry", where)
+            _check_value(element, item, path, f"{key} entry", where, lines)
         return
     if annotation is bool:
         if not (isinstance(node, yaml.ScalarNode) and node.tag.endswith(":bool")):

@@ -19,9 +19,11 @@ import re
 import types
 import typing
 
+import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.common.parameter_files import first_line
+from hapticsim.diagrams.common.yaml_files import check_against_schema
 from hapticsim.diagrams.scenarios.scenario import Scenario
 from hapticsim.hardware.driver_stub import DriverStub
 from hapticsim.hardware.simulated_device import SimulatedDevice
@@ -37,11 +39,23 @@ def apply_overrides(scenario: Scenario, assignments: list[str]) -> Scenario:
         if not sep or not key:
             raise ValueError(f"--set needs key=value (got {assignment!r})")
         fragment = override_fragment(scenario, key, value)
+        _check_fragment(fragment, key)
         try:
             scenario = yaml_load_typed(schema=Scenario, data=fragment, defaults=scenario)
         except Exception as error:  # the loader raises several types; all mean a bad key or value
             raise ValueError(f"--set {key}: {first_line(error)}") from None
     return scenario.validate("scenario after --set")
+
+
+def _check_fragment(fragment: str, key: str) -> None:
+    """The fragment checked against the schema as a scenario file is, so that a value of the wrong kind is
+    refused in the same words (`controller.gravity must be true or false (got 'maybe')`)."""
+    try:
+        node = yaml.compose(fragment)
+    except yaml.YAMLError as error:
+        raise ValueError(f"--set {key}: not valid YAML ({first_line(error)})") from None
+    if isinstance(node, yaml.MappingNode):
+        check_against_schema(node, Scenario, f"--set {key}", lines=False)
 
 
 def override_fragment(scenario: Scenario, key: str, value: str) -> str:

@@ -105,6 +105,23 @@ def test_a_bad_override_is_one_line_naming_its_key(assignment, named):
     assert "\n" not in str(error.value)
 
 
+@pytest.mark.parametrize("assignment, message", [
+    ("controller.gravity=maybe", "controller.gravity must be true or false (got 'maybe')"),
+    ("controller.max_current=yes", "controller.max_current must be a number (got 'yes')"),
+    ("controller.friction_estimate.coulomb=1", "controller.friction_estimate.coulomb must be a list"),
+    ("test_bed=!ForceClamp {stiffness: x}", "test_bed.stiffness must be a number (got 'x')"),
+    ("desired_force=[0, 0", "not valid YAML"),
+])
+def test_a_bad_override_is_refused_in_the_words_of_a_scenario_file(assignment, message):
+    # The same check as a scenario file's (diagrams/common/yaml_files.py), not the typed loader's own words.
+    _, scenario = load_scenario("five-link-hold")
+    with pytest.raises(ValueError) as error:
+        apply_overrides(scenario, [assignment])
+    text = str(error.value)
+    assert text.startswith(f"--set {assignment.partition('=')[0]}: ") and message in text
+    assert "<class" not in text
+
+
 def test_backend_switch_to_stub_refuses_a_test_bed_that_needs_the_plant():
     # Dropping the clamp would run another experiment than the one asked for.
     _, scenario = load_scenario("five-link-force-display")
