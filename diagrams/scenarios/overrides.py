@@ -55,7 +55,7 @@ def _check_fragment(fragment: str, key: str) -> None:
     except yaml.YAMLError as error:
         raise ValueError(f"--set {key}: not valid YAML ({first_line(error)})") from None
     if isinstance(node, yaml.MappingNode):
-        check_against_schema(node, Scenario, f"--set {key}", lines=False)
+        check_against_schema(node, Scenario, "--set", lines=False)  # the message names the key itself
 
 
 def override_fragment(scenario: Scenario, key: str, value: str) -> str:

@@ -118,7 +118,7 @@ def test_a_bad_override_is_refused_in_the_words_of_a_scenario_file(assignment, m
     with pytest.raises(ValueError) as error:
         apply_overrides(scenario, [assignment])
     text = str(error.value)
-    assert text.startswith(f"--set {assignment.partition('=')[0]}: ") and message in text
+    assert text.startswith("--set") and message in text and assignment.partition("=")[0] in text
     assert "<class" not in text
 
 
