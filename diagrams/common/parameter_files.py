@@ -17,6 +17,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.common.errors import InputFileError
+from hapticsim.diagrams.common.files import write_atomically
 from hapticsim.diagrams.common.yaml_files import check_against_schema, read_yaml_mapping, schema_field_names
 
 # The registered devices' parameter schemas by device name, so that a file written for one device and
@@ -36,6 +37,13 @@ def packaged_files(package: str, resources_by_name: Mapping[str, str]) -> dict[s
     """name -> the path of each file resources_by_name names in package (a device's built-in sets)."""
     return {name: Path(str(resources.files(package).joinpath(resource)))
             for name, resource in resources_by_name.items()}
+
+
+def write_partial_parameter_file(path: str | Path, values: Mapping[str, float], comment: str = "") -> Path:
+    """A partial parameter file at path (atomically): `KEY: VALUE` per entry of values, each value a float
+    written exactly (repr), under a `# comment` line if given; it loads over the defaults as a user's would."""
+    text = (f"# {comment}\n" if comment else "") + "".join(f"{key}: {float(value)!r}\n" for key, value in values.items())
+    return write_atomically(Path(path), lambda tmp: Path(tmp).write_text(text))
 
 
 def resolve_parameter_path(path: str | Path, named: Mapping[str, Path] | None = None) -> Path:

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
-from hapticsim.diagrams.common.files import write_atomically
+from hapticsim.diagrams.common.parameter_files import write_partial_parameter_file
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.devices.delta.grid import reachable_mask
 from hapticsim.diagrams.scenarios.scenario import ForceClamp, load_scenario
@@ -81,11 +81,6 @@ class ComparisonSettings:
 
 def _drawing(params):
     return dataclasses.replace(params, **{k: getattr(params, k) + v for k, v in DRAWING_ERRORS.items()}).validate()
-
-
-def _write_yaml(path: Path, values: dict, comment: str) -> Path:
-    text = f"# {comment}\n" + "".join(f"{k}: {float(v)!r}\n" for k, v in values.items())
-    return write_atomically(path, lambda tmp: Path(tmp).write_text(text))
 
 
 def _scenario(hand, start, duration, *, case, drawing: Path, identified: Path, grid: Path):
@@ -195,8 +190,9 @@ def compensation_comparison(out, settings: ComparisonSettings | None = None, pro
     identification = identify(device, params, grid, passive=False)
     files = {"grid": grid_path, "identified": write_parameter_file(out / "identified.yaml", device, params,
                                                                    identification, grid_path),
-             "drawing": _write_yaml(out / "drawing.yaml", {k: getattr(_drawing(params), k) for k in DRAWING_ERRORS},
-                                    "the drawing: the delta device with masses it does not know (DRAWING_ERRORS)")}
+             "drawing": write_partial_parameter_file(
+                 out / "drawing.yaml", {k: getattr(_drawing(params), k) for k in DRAWING_ERRORS},
+                 "the drawing: the delta device with masses it does not know (DRAWING_ERRORS)")}
     if progress:
         progress(f"identified from {identification.vertices_used} vertices: held-out RMS "
                  f"{identification.cv_rms_torque_Nm:.4f} N*m")

@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
+from hapticsim.diagrams.common.parameter_files import write_partial_parameter_file
 from hapticsim.diagrams.common.reference import FIVE_LINK
 from hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters, named_parameter_sets
 from hapticsim.diagrams.scenarios.scenario import builtin_scenarios_text, load_scenario
@@ -128,7 +129,7 @@ def parasitic_metrics(setting: Setting, cases=("none", "dynamics")) -> dict:
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "parameters.yaml"
-        path.write_text("".join(f"{key}: {float(value)!r}\n" for key, value in setting.device.items()))
+        write_partial_parameter_file(path, setting.device)
         name, base = scenario_for(setting, str(path))
         for case in cases:
             log = simulate(name, case_scenario(base, case, name=name), duration=base.duration)
@@ -217,7 +218,7 @@ def clamp_scenario_file(stiffness: float, directory, device: dict | None = None)
     text = re.sub(r"^(\s*stiffness:) \S+", rf"\1 {float(stiffness)!r}", "\n".join(lines), flags=re.M)
     if device is not None:
         parameters = Path(directory) / "parameters.yaml"
-        parameters.write_text("".join(f"{key}: {float(value)!r}\n" for key, value in device.items()))
+        write_partial_parameter_file(parameters, device)
         text = re.sub(r"^parameters: \S+", f"parameters: {parameters}", text, flags=re.M)
     path = Path(directory) / "clamp.yaml"
     path.write_text(text + "\n")

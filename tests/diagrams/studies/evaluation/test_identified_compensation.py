@@ -5,12 +5,12 @@ figures are in docs/identification.md: the full run takes minutes)."""
 import numpy as np
 import pytest
 
+from hapticsim.diagrams.common.parameter_files import write_partial_parameter_file
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.evaluation.identified_compensation import (
     DRAWING_ERRORS,
     ComparisonSettings,
     _drawing,
-    _write_yaml,
     compensation_comparison,
     force_display,
 )
@@ -47,9 +47,9 @@ def test_the_drawings_force_display_is_off_by_the_weight_it_does_not_know(tmp_pa
     device = get_device("delta")
     params = device.load_parameters()
     home = device.handle_position_at(device.make_model(params), device.home_configuration(params))
-    files = {"drawing": _write_yaml(tmp_path / "drawing.yaml", {k: getattr(_drawing(params), k) for k in DRAWING_ERRORS},
+    files = {"drawing": write_partial_parameter_file(tmp_path / "drawing.yaml", {k: getattr(_drawing(params), k) for k in DRAWING_ERRORS},
                                     "the drawing"),
-             "identified": _write_yaml(tmp_path / "device.yaml", {"m_e": params.m_e}, "the device itself"),
+             "identified": write_partial_parameter_file(tmp_path / "device.yaml", {"m_e": params.m_e}, "the device itself"),
              "grid": tmp_path / "none"}
     unknown = np.linalg.norm(device.holding_forces(params, home[None])[0]
                              - device.holding_forces(_drawing(params), home[None])[0])
