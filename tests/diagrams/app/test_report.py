@@ -21,8 +21,9 @@ def hapticsim(*args):
 @pytest.fixture(scope="module")
 def report_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    # End to end: the installed command, as a user runs the main job.
-    result = run_installed("report", "--quick", "--out", str(out))
+    # End to end: the installed command, as a user runs the main job. The bound only stops a hung run: a 2-core
+    # machine loaded far past its cores has taken the quick report past ten minutes.
+    result = run_installed("report", "--quick", "--out", str(out), timeout=1800)
     assert result.returncode == 0, result.stderr
     assert "parasitic-force" in result.stderr and "workspace" in result.stderr  # progress was shown
     return out
