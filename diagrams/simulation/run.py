@@ -134,7 +134,8 @@ def build_scenario(name: str, scenario: Scenario, meshcat=None, *, tap=None) -> 
     sensor, or on the hand), with a linear stage stage_state ([x (m), v (m/s)], the stage's travel from
     its start), and with an operator's hand hand_position (m, the hand's point). With an environment also
     handle_measured (m, from the encoders) and handle_velocity (m/s, the estimate it renders from), with a
-    sphere proxy_position (m, its god object), and with its passivity controller observed_energy (J) and passivity_damping (N*s/m).
+    sphere proxy_position (m, its god object), and with its passivity controller observed_energy (J) and passivity_damping (N*s/m;
+    a teleoperation's: passivity_force_scale).
     """
     setup = start_device(name, scenario)
     period = scenario.controller.period

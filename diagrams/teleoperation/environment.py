@@ -8,8 +8,9 @@ and the remote robot (remote_robot.py) with what it touches, and the channel's e
 
 Architectures: position-position (a PD coupling at both ends), position-force (the slave's PD tracks the
 master, the master displays the tool's force), wave-variables (Niemeyer and Slotine's wave transform at
-both ends); with passivity_controller, the time-domain passivity observer and controller (Hannaford and Ryu,
-2002; systems/rendering/passivity.py) at the master's port, where the delayed remote side is a one-port.
+both ends); with passivity_controller, the time-domain passivity observer (Hannaford and Ryu, 2002) at the
+master's port, where the delayed remote side is a one-port, and a controller that keeps its energy above
+-passivity_reserve_J (systems/teleoperation/passivity.py).
 """
 
 import math
@@ -47,6 +48,10 @@ class Teleoperation:
 
     architecture: str = POSITION_FORCE  # position-position, position-force or wave-variables
     passivity_controller: bool = False  # the time-domain passivity observer and controller at the master's port
+    passivity_reserve_J: float = 5e-4  # J, how far below zero the controller lets the observed energy go
+    # m, the largest change of the handle's measured displacement from one period to the next that the
+    # controller's bound covers: two encoder counts at the handle (a reversal), with a margin
+    passivity_quantum_m: float = 2e-4
     velocity_filter: bool = True  # the handle velocity filtered at controller.derivative_cutoff_hz, as theta_dot is
     delay_s: float = 0.0  # s, each way
     jitter_s: float = 0.0  # s, the largest extra delay of a packet
@@ -63,10 +68,11 @@ class Teleoperation:
         if self.architecture not in ARCHITECTURES:
             raise ValueError(f"environment.architecture must be one of {', '.join(ARCHITECTURES)} "
                              f"(got {self.architecture!r})")
-        for name in ("delay_s", "jitter_s", "slave_kp", "slave_kd", "force_scale"):
+        for name in ("delay_s", "jitter_s", "slave_kp", "slave_kd", "force_scale", "passivity_reserve_J"):
             _check(name, getattr(self, name))
         _check("channel_period", self.channel_period, positive=True)
         _check("wave_impedance", self.wave_impedance, positive=True)
+        _check("passivity_quantum_m", self.passivity_quantum_m, positive=True)
         if not (math.isfinite(self.loss) and 0 <= self.loss < 1):
             raise ValueError(f"environment.loss must lie in [0, 1) (got {self.loss})")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
@@ -97,7 +103,8 @@ class Teleoperation:
         (3, N, the slave PD's),
         channel_energy (1, J, the energy the channel has absorbed: the power in at the master less the power
         out at the slave, summed); wave-variables also slave_commanded_position (3, m, x_d); with the
-        passivity controller observed_energy (J) and passivity_damping (N*s/m).
+        passivity controller observed_energy (J) and passivity_force_scale (the controller's scale on the
+        master law's force, 1: none).
         """
         self.validate()
         ratio = self.channel_period / period
@@ -149,11 +156,12 @@ class Teleoperation:
             logged["slave_commanded_position"] = slave.GetOutputPort("commanded_position")
         force = master.GetOutputPort("desired_force")
         if self.passivity_controller:
-            pc = builder.AddNamedSystem("passivity_controller", ChannelPassivityController(period))
+            pc = builder.AddNamedSystem("passivity_controller", ChannelPassivityController(
+                period, self.passivity_reserve_J, self.passivity_quantum_m))
             builder.Connect(force, pc.GetInputPort("force"))
             builder.Connect(state.GetOutputPort("handle_position"), pc.GetInputPort("handle_position"))
             force = pc.GetOutputPort("desired_force")
             logged.update(observed_energy=pc.GetOutputPort("observed_energy"),
-                          passivity_damping=pc.GetOutputPort("passivity_damping"))
+                          passivity_force_scale=pc.GetOutputPort("passivity_force_scale"))
         return force, logged
 

@@ -52,6 +52,8 @@ class PassivityController(LeafSystem):
             can display stably at this period is itself active).
     """
 
+    ACTION_PORT = "passivity_damping"  # the name of the law's third output (a subclass's law may differ)
+
     def __init__(self, period, max_damping=math.inf):
         super().__init__()
         if not (math.isfinite(period) and period > 0):
@@ -69,7 +71,7 @@ class PassivityController(LeafSystem):
                                      prerequisites_of_calc=depends)
         self.DeclareVectorOutputPort("observed_energy", 1, lambda c, o: o.SetAtIndex(0, self._now(c)[1]),
                                      prerequisites_of_calc=depends)
-        self.DeclareVectorOutputPort("passivity_damping", 1, lambda c, o: o.SetAtIndex(0, self._now(c)[2]),
+        self.DeclareVectorOutputPort(self.ACTION_PORT, 1, lambda c, o: o.SetAtIndex(0, self._now(c)[2]),
                                      prerequisites_of_calc=depends)
 
     def _now(self, context):

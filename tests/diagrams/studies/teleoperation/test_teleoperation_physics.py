@@ -57,6 +57,19 @@ def test_the_passivity_controller_stabilizes_position_force_and_holds_its_energy
     assert not stability.run_is_stable(without)
     assert observed_energy(without).min() < -1e-2  # the delayed remote side gave energy back: active
     assert stability.run_is_stable(with_pc)
-    assert np.max(with_pc.signals["passivity_damping"]) > 0  # it had to act
-    # what the observer sees go missing is a fraction of what it does without the controller
-    assert with_pc.signals["observed_energy"].min() > 0.3 * observed_energy(without).min()
+    assert np.min(with_pc.signals["passivity_force_scale"]) < 0.5  # it had to act
+    # the observer of the log (the held force's work on the measured handle) agrees with the controller's
+    assert np.allclose(with_pc.signals["observed_energy"][:, 0], observed_energy(with_pc), atol=1e-9)
+    reserve = scenario.environment.passivity_reserve_J
+    assert -1e-3 <= -reserve <= with_pc.signals["observed_energy"].min() + 1e-9
+
+
+def test_the_passivity_controller_holds_a_stiffer_wall_over_a_longer_delay(five_link):
+    # position-force alone is unstable here too (its observer's energy falls to about -0.09 J): the
+    # experiment's passivity runs show it; this one checks the controller's side only
+    name, scenario = five_link
+    log = stability.stability_run(name, scenario, architecture="position-force", delay_s=0.1, stiffness=30000.0,
+                                  passivity=True, quick=True)
+    assert stability.run_is_stable(log)
+    assert observed_energy(log).min() >= -scenario.environment.passivity_reserve_J - 1e-9
+    assert log.signals["tool_force"][-1, 2] > 0.5  # still pressing the wall, not let go of it
