@@ -7,8 +7,9 @@ architecture's stability over delay and wall stiffness, its transparency, and th
 3. The stability map of every architecture over the delays and stiffnesses, and each run's channel energy.
 4. Z_t at zero delay, measured from the hand's excitation (transparency.py) in free space and against a
    soft wall, beside Lawrence's formula on the linearized two-port.
-5. The passivity observer's energy on position-force where it is unstable, without and with the controller;
-   the wave channel's position drift against the theory's.
+5. The passivity observer's energy on position-force where it is unstable, without and with the controller,
+   and what the controller costs where both are stable (the hand moving along its path); the wave
+   channel's position drift against the theory's.
 """
 
 import dataclasses
@@ -56,6 +57,8 @@ class TeleoperationSettings:
     transparency_segment_s: float = 2.0  # s, Welch's segments (the frequency resolution's inverse)
     passivity_stiffness: float = 10000.0  # N/m, the wall of the passivity controller's run
     passivity_delay_s: float = 0.06  # s, where position-force is unstable against it
+    tracking_delay_s: float = 0.02  # s, where position-force is stable against the same wall: the controller's cost
+    tracking_duration_s: float = 4.0  # s
     drift_delay_s: float = 0.2  # s, the wave run whose drift is compared with the theory's
     drift_duration_s: float = 6.0  # s
     quick: bool = False
@@ -64,7 +67,8 @@ class TeleoperationSettings:
     @classmethod
     def quick_settings(cls) -> "TeleoperationSettings":
         return cls(delays_s=(0.0, 0.05, 0.2), stiffnesses=(300.0, 30000.0), boundary_resolution_s=0.004,
-                   transparency_duration_s=4.0, transparency_segment_s=1.0, drift_duration_s=3.0, quick=True)
+                   transparency_duration_s=4.0, transparency_segment_s=1.0, drift_duration_s=3.0, tracking_duration_s=3.0,
+                   quick=True)
 
 
 def loop_model(scenario: Scenario, master: MasterModel) -> LoopModel:
@@ -99,8 +103,26 @@ def passivity_run(name, scenario, passivity, delay, stiffness, quick):
     tool = scenario.environment.force_scale * log.signals["tool_force"]
     return {"stable": stability.run_is_stable(log), "time_s": log.time[::10].tolist(),
             "observed_energy_J": energy[::10].tolist(), "observed_energy_min_J": float(energy.min()),
+            "force_scale_min": float(log.signals["passivity_force_scale"].min()) if passivity else None,
             "displayed_minus_tool_force_rms_N": float(np.sqrt(np.mean(
                 np.sum((log.signals["desired_force"] - tool)[keep] ** 2, axis=1))))}
+
+
+def passivity_tracking_run(name, scenario, passivity, delay, stiffness, duration):
+    """Position-force against a wall with the scenario's hand moving along its path, without or with the
+    passivity controller: how far the slave is from the master (position_error_rms_mm) and the hand's force
+    from the scaled tool force (force_error_rms_N), the observed energy's least, whether it faulted."""
+    env = scenario.environment
+    remote = dataclasses.replace(env.remote, environment="wall", stiffness=stiffness)
+    environment = dataclasses.replace(env, architecture=POSITION_FORCE, delay_s=delay, jitter_s=0.0, loss=0.0,
+                                      passivity_controller=passivity, remote=remote)
+    log = simulate(name, dataclasses.replace(scenario, environment=environment, duration=duration).validate(name))
+    s, keep = log.signals, log.time >= stability.SETTLE_S
+    position = (s["handle_measured"] - s["handle_measured"][0] - s["slave_position"])[keep]
+    force = (-s["sensor_force"] - env.force_scale * s["tool_force"])[keep]
+    rms = lambda x: float(np.sqrt(np.mean(np.sum(x ** 2, axis=1))))  # noqa: E731
+    return {"position_error_rms_mm": 1e3 * rms(position), "force_error_rms_N": rms(force),
+            "observed_energy_min_J": float(observed_energy(log).min()), "fault": bool(s["fault"].max() > 0)}
 
 
 def _transparency(name, scenario, architecture, passivity, remote, stiffness, duration, segment):
@@ -201,10 +223,16 @@ def run_teleoperation(device_name: str, settings: TeleoperationSettings | None =
         jobs.append((passivity_run, (name, scenario, passivity, settings.passivity_delay_s,
                                       settings.passivity_stiffness, settings.quick)))
         keys.append(("passivity", passivity))
+        jobs.append((passivity_tracking_run, (name, scenario, passivity, settings.tracking_delay_s,
+                                              settings.passivity_stiffness, settings.tracking_duration_s)))
+        keys.append(("tracking", passivity))
     jobs.append((_wave_drift, (name, scenario, settings.drift_delay_s, settings.drift_duration_s)))
     keys.append(("drift",))
     results = dict(enumerate(_map(jobs, settings.workers)))
-    return _assemble(device.name, settings, master, model, analytic, keys, results, out_dir)
+    result = _assemble(device.name, settings, master, model, analytic, keys, results, out_dir)
+    env = scenario.environment
+    result["passivity"].update(reserve_J=env.passivity_reserve_J, quantum_m=env.passivity_quantum_m)
+    return result
 
 
 def _boundary_job(name, scenario, stiffness, guess, settings):
@@ -216,7 +244,7 @@ def _boundary_job(name, scenario, stiffness, guess, settings):
 def _assemble(device_name, settings, master, model, analytic, keys, results, out_dir) -> dict:
     architectures = {label: {"stable": {}, "channel_energy_min_J": math.inf} for label in ARCHITECTURES}
     runs = {label: {} for label in ARCHITECTURES}
-    boundary, passivity_runs, drift = {}, {}, None
+    boundary, passivity_runs, tracking, drift = {}, {}, {}, None
     for index, key in enumerate(keys):
         result = results[index]
         if key[0] == "cell":
@@ -240,6 +268,8 @@ def _assemble(device_name, settings, master, model, analytic, keys, results, out
                 "relative_error": (simulated - expected) / expected if math.isfinite(expected) and expected > 0 else None}
         elif key[0] == "passivity":
             passivity_runs["with_controller" if key[1] else "without_controller"] = result
+        elif key[0] == "tracking":
+            tracking["with_controller" if key[1] else "without_controller"] = result
         else:
             drift = result
     for label, (architecture, _) in ARCHITECTURES.items():
@@ -267,7 +297,8 @@ def _assemble(device_name, settings, master, model, analytic, keys, results, out
                      "position_force_boundary_ms": {k: 1e3 * v["delay_s"] for k, v in analytic.items()},
                      "position_force_boundary_check": boundary},
         "passivity": {"stiffness_N_per_m": settings.passivity_stiffness, "delay_ms": 1e3 * settings.passivity_delay_s,
-                      **passivity_runs},
+                      **passivity_runs,
+                      "tracking": {"delay_ms": 1e3 * settings.tracking_delay_s, **tracking}},
         "wave_drift": drift,
     }
     if out_dir is not None:

@@ -211,5 +211,8 @@ def test_report_json_holds_the_teleoperation_checks(report_dir):
     assert finite[0] > finite[1] > finite[2] > 0
     passivity = data["passivity"]
     assert not passivity["without_controller"]["stable"] and passivity["with_controller"]["stable"]
+    assert passivity["with_controller"]["observed_energy_min_J"] >= -1e-3
+    tracking = passivity["tracking"]  # where both are stable, what the controller costs
+    assert tracking["with_controller"]["observed_energy_min_J"] >= -1e-3 and not tracking["with_controller"]["fault"]
     assert data["wave_variables"]["stable"] and data["wave_variables"]["channel_energy_min_J"] >= -1e-9
     assert "Teleoperation" in (report_dir / "index.html").read_text()

@@ -27,6 +27,8 @@ def test_the_builtin_scenarios_press_the_remote_wall(name):
     (dict(delay_s=-0.01), "delay_s"),
     (dict(loss=1.0), "loss"),
     (dict(wave_impedance=0.0), "wave_impedance"),
+    (dict(passivity_reserve_J=-1e-4), "passivity_reserve_J"),
+    (dict(passivity_quantum_m=0.0), "passivity_quantum_m"),
 ])
 def test_a_bad_teleoperation_is_refused(change, field):
     _, scenario = load_scenario("five-link-teleop-wall")
