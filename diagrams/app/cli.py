@@ -133,7 +133,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--out", help="directory for the log and figure (default: out/NAME)")
     simulate.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat (its URL on stderr)")
     simulate.add_argument("--replay", metavar="FILE.html", help="record the run (the mechanism, the handle and "
-                          "the wall or sphere) as a Meshcat animation in one HTML page, playable offline")
+                          "the wall or sphere; a teleoperation's remote robot beside them) as a Meshcat animation "
+                          "in one HTML page, playable offline")
     simulate.add_argument("--record", metavar="FILE.mcap", help=RECORD_HELP)
     simulate.set_defaults(run="device_commands:cmd_simulate")
 

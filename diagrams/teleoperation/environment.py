@@ -96,7 +96,8 @@ class Teleoperation:
         from its start), slave_velocity (3, m/s), tool_force (3, N, the contact force on the tool), slave_force
         (3, N, the slave PD's),
         channel_energy (1, J, the energy the channel has absorbed: the power in at the master less the power
-        out at the slave, summed); wave-variables also slave_commanded_position (3, m, x_d); with the
+        out at the slave, summed), slave_commanded_position (3, m, from the slave's start: the master's displacement
+        as the channel delivered it, wave-variables' x_d); with the
         passivity controller observed_energy (J) and passivity_damping (N*s/m).
         """
         self.validate()
@@ -129,6 +130,8 @@ class Teleoperation:
             else:
                 builder.Connect(out, sent)
                 builder.Connect(received, into)
+            if receiver is slave:
+                command = out if sent is None else received  # what the slave is told, the channel passed
         powers = builder.AddNamedSystem("channel_powers", Multiplexer([1, 1]))
         builder.Connect(master.GetOutputPort("port_power"), powers.get_input_port(0))
         builder.Connect(slave.GetOutputPort("port_power"), powers.get_input_port(1))
@@ -147,6 +150,10 @@ class Teleoperation:
                   "channel_energy": energy.get_output_port()}
         if slave.HasOutputPort("commanded_position"):
             logged["slave_commanded_position"] = slave.GetOutputPort("commanded_position")
+        else:  # the direct laws' command is the master's displacement as it arrived: it lags the handle by the delay
+            command_split = builder.AddNamedSystem("slave_command_split", Demultiplexer([3, 3]))
+            builder.Connect(command, command_split.get_input_port())
+            logged["slave_commanded_position"] = command_split.get_output_port(0)
         force = master.GetOutputPort("desired_force")
         if self.passivity_controller:
             pc = builder.AddNamedSystem("passivity_controller", ChannelPassivityController(period))

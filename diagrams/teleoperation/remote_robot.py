@@ -93,18 +93,25 @@ def add_remote_robot(builder, site: RemoteSite) -> MultibodyPlant:
     properties = _contact(site.stiffness, site.dissipation)
     plant.RegisterCollisionGeometry(tool, RigidTransform(), Sphere(TOOL_RADIUS_M), "tool", properties)
     plant.RegisterVisualGeometry(tool, RigidTransform(), Sphere(TOOL_RADIUS_M), "tool", [0.9, 0.5, 0.1, 1.0])
-    surface = -TOOL_RADIUS_M - site.gap_m  # z of the surface under the tool's start
-    if site.environment == "wall":
-        pose = RigidTransform([0.0, 0.0, surface - 0.5 * WALL_SIZE_M[2]])
-        plant.RegisterCollisionGeometry(plant.world_body(), pose, Box(*WALL_SIZE_M), "wall", properties)
-        plant.RegisterVisualGeometry(plant.world_body(), pose, Box(*WALL_SIZE_M), "wall", [0.6, 0.6, 0.6, 0.5])
-    elif site.environment == "soft-object":
-        pose = RigidTransform([0.0, 0.0, surface - SOFT_OBJECT_RADIUS_M])
-        plant.RegisterCollisionGeometry(plant.world_body(), pose, Sphere(SOFT_OBJECT_RADIUS_M), "soft_object", properties)
-        plant.RegisterVisualGeometry(plant.world_body(), pose, Sphere(SOFT_OBJECT_RADIUS_M), "soft_object",
-                                     [0.3, 0.7, 0.3, 0.6])
+    touched = touched_geometry(site)
+    if touched is not None:
+        name, shape, pose, colour = touched
+        plant.RegisterCollisionGeometry(plant.world_body(), pose, shape, name, properties)
+        plant.RegisterVisualGeometry(plant.world_body(), pose, shape, name, colour)
     plant.Finalize()
     return plant
+
+
+def touched_geometry(site: RemoteSite):
+    """What the tool touches, fixed to the world: (name, shape, pose in the world, RGBA colour), or None in free
+    space. The world's origin is the tool's centre at its start."""
+    surface = -TOOL_RADIUS_M - site.gap_m  # z of the surface under the tool's start
+    if site.environment == "wall":
+        return "wall", Box(*WALL_SIZE_M), RigidTransform([0.0, 0.0, surface - 0.5 * WALL_SIZE_M[2]]), [0.6, 0.6, 0.6, 0.5]
+    if site.environment == "soft-object":
+        return ("soft_object", Sphere(SOFT_OBJECT_RADIUS_M), RigidTransform([0.0, 0.0, surface - SOFT_OBJECT_RADIUS_M]),
+                [0.3, 0.7, 0.3, 0.6])
+    return None
 
 
 def axis_masses(plant: MultibodyPlant) -> np.ndarray:

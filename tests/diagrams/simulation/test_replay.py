@@ -1,34 +1,19 @@
 """`hapticsim simulate SCENARIO --replay FILE.html`: the page is written and holds the recorded animation of the
 mechanism and the handle, with the wall or sphere drawn where the scenario puts it."""
 
-import base64
 import dataclasses
 import re
 
-import msgpack  # Meshcat's messages are msgpack (a dependency of the test extra's `distributed`)
 import numpy as np
 import pytest
 from browser import load_page, needs_chromium, page_errors
 from cli import run_cli
+from meshcat_page import page_messages
 
 from hapticsim.diagrams.rendering.environment import Sphere
 from hapticsim.diagrams.scenarios.scenario import load_scenario
 from hapticsim.diagrams.scenarios.start import start_device
 from hapticsim.diagrams.simulation.replay import FRAMES_PER_SECOND, WALL_SIZE_M, simulate_replay
-
-
-def _messages(page: str) -> list[dict]:
-    """The Meshcat commands StaticHtml inlines in the page (base64 msgpack)."""
-    blobs = re.findall(r"base64,([A-Za-z0-9+/=]+)", page)
-    decoded = []
-    for blob in blobs:
-        try:
-            message = msgpack.unpackb(base64.b64decode(blob))
-        except Exception:  # the page's other inlined data (scripts, images)
-            continue
-        if isinstance(message, dict) and "type" in message:
-            decoded.append(message)
-    return decoded
 
 
 def _handle_start(scenario_name: str) -> np.ndarray:
@@ -45,7 +30,7 @@ def test_a_replay_of_a_wall_holds_the_mechanism_and_handle_animation(tmp_path):
     assert page.lstrip().lower().startswith("<!doctype html") and "</html>" in page
     assert not re.search(r"<script[^>]+src=", page)  # every script inlined: the page plays offline
     assert not list(page_path.parent.glob(".*"))  # written atomically: no temporary file left
-    messages = _messages(page)
+    messages = page_messages(page)
     animations = [m for m in messages if m["type"] == "set_animation"]
     assert len(animations) == 1
     tracks = {a["path"]: {t["name"]: t["keys"] for t in a["clip"]["tracks"]} for a in animations[0]["animations"]}
@@ -77,7 +62,7 @@ def test_a_replay_draws_a_sphere_and_its_proxy_and_refuses_a_run_without_a_mecha
     log = simulate_replay(name, dataclasses.replace(scenario, environment=sphere), tmp_path / "sphere.html",
                           duration=1.0)
     assert log.time[-1] == pytest.approx(1.0)
-    messages = _messages((tmp_path / "sphere.html").read_text())
+    messages = page_messages((tmp_path / "sphere.html").read_text())
     placed = [m for m in messages if m["type"] == "set_transform" and m["path"] == "/environment/sphere"]
     centre = np.reshape(placed[-1]["matrix"], (4, 4)).T[:3, 3]
     start = _handle_start("five-link-wall")
