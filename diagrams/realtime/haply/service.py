@@ -1,11 +1,12 @@
 """`hapticsim serve DEVICE`: the device's closed loop on the wall clock at 1 kHz, behind the Haply Inverse
 Service's simulation channel (docs/haply.md).
 
-The main thread paces the loop (pacing.DeadlineClock, SCHED_FIFO when allowed): at each deadline the state
-the last period ended in is published to the WebSocket server (server.py, its own thread), which answers
-the sessions waiting for it, the client's latest command becomes the period's desired force
-(command_law.py) and the closed loop steps one period (loop.py). A tick the machine delayed past RESYNC_S
-starts the deadline grid anew: the periods lost are not run back to back, each late, to catch up. At the end, by the duration or Ctrl-C / SIGTERM, the server closes its
+The main thread paces the loop (pacing.DeadlineClock, SCHED_FIFO when allowed, sleeping to each deadline
+without a spin: SPIN_S): at each deadline the state the last period ended in is published to the WebSocket
+server (server.py, its own thread), which answers the sessions waiting for it, the client's latest command
+becomes the period's desired force (command_law.py) and the closed loop steps one period (loop.py). A tick
+the machine delayed past the next deadline starts the deadline grid anew: the periods lost are not run back
+to back, each late, to catch up. At the end, by the duration or Ctrl-C / SIGTERM, the server closes its
 connections and the run's log is kept as `simulate` keeps it.
 """
 
@@ -27,7 +28,11 @@ from hapticsim.hardware.link.pacing import REALTIME_PRIORITY, DeadlineClock, Rea
 # The interpreter lets a thread hold the GIL this long before another may take it (5 ms by default): the
 # WebSocket thread would wait for the loop's spin that long. A tenth of a period keeps the round trip short.
 SWITCH_INTERVAL_S = 1e-4
-RESYNC_S = 5e-3  # s: a tick this late starts the deadline grid anew instead of catching up
+# s of spin before each deadline. The loop steps the whole closed loop, plant and controller, in 0.5-0.9 ms of
+# the 1 ms period on this machine: with the pacing's 0.1 ms spin a slow moment put the SCHED_FIFO thread at
+# 95 % of its core, past the kernel's real-time budget, and it was stopped for 50 ms about every second
+# (docs/haply.md, "Keeping time"). At SCHED_FIFO a sleep wakes within tens of microseconds of its deadline.
+SPIN_S = 0.0
 
 
 @dataclass
@@ -54,6 +59,22 @@ def served_device(scenario: Scenario) -> frames.ServedDevice:
     return frames.ServedDevice(f"{code:04X}", f"{code ^ 0xFFFF:04X}", scenario.device, scenario.controller.gravity)
 
 
+def resync_after_stall(clock: DeadlineClock, k: int) -> float:
+    """After tick k's wait: if it started a period or more past its deadline (a stall of the machine), the grid
+    is taken up from this tick, on time, and the time lost returned (s); otherwise 0 and the grid kept.
+
+    A stall shorter than that is caught up; a longer one is not: its periods would run back to back, each late
+    (with a step of 0.5-0.9 ms in the 1 ms period, a stall of 2 ms took 4 to 20 late ticks to catch up), and the
+    client would get a burst of states. The runner skips such periods (pacing.DeadlineClock.wait_newest); here
+    the device's time falls behind the wall clock by the stall.
+    """
+    late = clock.starts[-1] - clock.deadlines[-1]
+    if late < clock.period:
+        return 0.0
+    clock.set_origin(clock.starts[-1] - k * clock.period)
+    return late
+
+
 def serve_haply(name: str, scenario: Scenario, settings: ServiceSettings | None = None, *,
                 duration: float | None = None, listening=None, notify=None) -> ServiceRun:
     """Serves the scenario's device until duration s (None: until a KeyboardInterrupt).
@@ -78,7 +99,7 @@ def serve_haply(name: str, scenario: Scenario, settings: ServiceSettings | None 
     if listening is not None:
         listening(server.port)
     ticks = math.inf if duration is None else round(duration / device.period)
-    clock = DeadlineClock(device.period)
+    clock = DeadlineClock(device.period, spin_s=SPIN_S)
     ended, switch, resyncs, lost_s = "duration", sys.getswitchinterval(), 0, 0.0
     # A cyclic collection holds the interpreter for half a millisecond and more: a late tick, whichever thread
     # started it. Off while serving, as in the emulator and the runner; what little the sessions leave in
@@ -93,12 +114,11 @@ def serve_haply(name: str, scenario: Scenario, settings: ServiceSettings | None 
             k = 0
             while k < ticks:
                 k += 1
-                if clock.wait(k) - clock.deadlines[-1] > RESYNC_S:
-                    # A stall of the machine: take the grid up from here rather than run the lost periods
-                    # back to back (the device's time falls behind the wall clock by the stall).
-                    lost_s += clock.starts[-1] - clock.deadlines[-1]
+                clock.wait(k)
+                lost = resync_after_stall(clock, k)
+                if lost:
+                    lost_s += lost
                     resyncs += 1
-                    clock.set_origin(clock.starts[-1] - k * device.period)
                 state = device.state
                 # The sessions waiting are answered at the deadline with the state the last period ended in
                 # (a device reads its sensors at the start of its tick), while this period steps: a client
