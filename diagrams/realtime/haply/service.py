@@ -26,7 +26,7 @@ from hapticsim.diagrams.simulation.run import SimulationLog, safety_summary
 from hapticsim.hardware.link.pacing import REALTIME_PRIORITY, DeadlineClock, RealtimePriority, timing_summary
 
 # The interpreter lets a thread hold the GIL this long before another may take it (5 ms by default): the
-# WebSocket thread would wait for the loop's spin that long. A tenth of a period keeps the round trip short.
+# WebSocket thread would wait for the loop's step that long. A tenth of a period keeps the round trip short.
 SWITCH_INTERVAL_S = 1e-4
 # s of spin before each deadline. The loop steps the whole closed loop, plant and controller, in 0.5-0.9 ms of
 # the 1 ms period on this machine: with the pacing's 0.1 ms spin a slow moment put the SCHED_FIFO thread at
