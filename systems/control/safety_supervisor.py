@@ -47,6 +47,7 @@ _SOFTWARE = float(FaultCause.SOFTWARE)
 _STOP_CAUSES = frozenset(float(c) for c in FaultCause if c >= FaultCause.FORCE)
 _INPUTS = ("rendering_torque", "compensation_torque", "desired_force", "joint_angle", "joint_velocity")
 _OPTIONAL = ("encoder_sample", "enable", "stop", "reading_ok", "handle_speed")
+_LAW_OUTPUTS = ("joint_torque", "force_scale", "instant_cause", "fault", "state", "cause")  # scaling_law's order
 
 
 def _nonnegative(name, value, unit, *, allow_inf=False):
@@ -104,8 +105,8 @@ class SafetySupervisor(Diagram):
     watchdog (the same encoder_sample for watchdog_time).
 
     Inside: the state machine (SupervisorLogic, Python: its update only) and the command law
-    (supervisor_law.py: two SymbolicVectorSystems, C++), so that a tick's command costs no Python
-    callback.
+    (supervisor_law.py: two SymbolicVectorSystems in series, C++, between one Multiplexer and one
+    Demultiplexer), so that a tick's command costs no Python callback.
     In ENABLING the force engages after |F| has stayed under engage_force for more than engage_ticks
     ticks, then rises linearly over ramp_time. A rising edge of enable starts ENABLING from DISABLED or
     FAULT when no cause is present; nothing else leaves FAULT.
@@ -163,37 +164,27 @@ class SafetySupervisor(Diagram):
                                 engage_ticks=self._engage_ticks)
         u = LawInputs.make(n)
         gates = gate_law(u, self._force_limit, self._force_fault)
-        torque_in, gate_in = symbolic.MakeVectorVariable(2 * n, "torque"), symbolic.MakeVectorVariable(len(gates), "gate")
-        scaled = scaling_law(torque_in[:n], torque_in[n:], gate_in[4], gate_in[5], self._torque_limit,
-                             self._scale_saturated)
+        stage = symbolic.MakeVectorVariable(len(gates), "stage")  # stage one's output, stage two's input
+        commands = scaling_law(stage[:2 * n], stage[2 * n:], self._torque_limit, self._scale_saturated)
         builder = DiagramBuilder()
         logic = builder.AddNamedSystem("state_machine", logic)
+        inputs = builder.AddNamedSystem("law_inputs", Multiplexer(u.sizes()))
         gate = builder.AddNamedSystem("gate_law", SymbolicVectorSystem(input=u.vector(), output=gates))
-        scaling = builder.AddNamedSystem("scaling_law", SymbolicVectorSystem(
-            input=np.concatenate([torque_in, gate_in]), output=scaled))
-        inputs = builder.AddNamedSystem("gate_inputs", Multiplexer(u.sizes()))
-        scaling_inputs = builder.AddNamedSystem("scaling_inputs", Multiplexer([n, n, len(gates)]))
+        scaling = builder.AddNamedSystem("scaling_law", SymbolicVectorSystem(input=stage, output=commands))
+        outputs = builder.AddNamedSystem("law_outputs", Demultiplexer([n, 1, 1, 1, 1, 1]))
         for i, name in enumerate(_INPUTS):
             builder.ExportInput(inputs.get_input_port(i), name)
-        for i, name in enumerate(_INPUTS[:2]):
-            builder.ConnectInput(name, scaling_inputs.get_input_port(i))
         builder.ConnectInput("desired_force", logic.GetInputPort("desired_force"))
         for name in _OPTIONAL:
             builder.ExportInput(logic.GetInputPort(name), name)
         builder.Connect(logic.GetOutputPort("flags"), inputs.get_input_port(5))
         builder.Connect(logic.GetOutputPort("machine"), inputs.get_input_port(6))
         builder.Connect(inputs.get_output_port(), gate.get_input_port())
-        builder.Connect(gate.get_output_port(), scaling_inputs.get_input_port(2))
-        builder.Connect(scaling_inputs.get_output_port(), scaling.get_input_port())
-        gate_outputs = builder.AddNamedSystem("gate_outputs", Demultiplexer([1, 1, 1, 1, 2]))
-        builder.Connect(gate.get_output_port(), gate_outputs.get_input_port())
-        builder.Connect(gate_outputs.get_output_port(0), logic.GetInputPort("instant_cause"))
-        for i, name in ((1, "fault"), (2, "state"), (3, "cause")):
-            builder.ExportOutput(gate_outputs.get_output_port(i), name)
-        scaling_outputs = builder.AddNamedSystem("scaling_outputs", Demultiplexer([n, 1]))
-        builder.Connect(scaling.get_output_port(), scaling_outputs.get_input_port())
-        builder.ExportOutput(scaling_outputs.get_output_port(0), "joint_torque")
-        builder.ExportOutput(scaling_outputs.get_output_port(1), "force_scale")
+        builder.Connect(gate.get_output_port(), scaling.get_input_port())
+        builder.Connect(scaling.get_output_port(), outputs.get_input_port())
+        builder.Connect(outputs.get_output_port(_LAW_OUTPUTS.index("instant_cause")), logic.GetInputPort("instant_cause"))
+        for name in ("fault", "state", "cause", "joint_torque", "force_scale"):  # the order the ports have had
+            builder.ExportOutput(outputs.get_output_port(_LAW_OUTPUTS.index(name)), name)
         builder.BuildInto(self)
         self.set_name("SafetySupervisor")
 

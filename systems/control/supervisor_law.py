@@ -6,7 +6,11 @@ reading, stop, force beyond the fault limit), the ramp, the force clamp and the 
 rendered part at a saturated channel. Written as Expressions, a SymbolicVectorSystem evaluates it
 without a Python callback; only the state machine's update stays in Python. Two stages, because an
 Expression has no shared subexpressions: the gates (stage one) would otherwise be evaluated again
-inside every channel's torque.
+inside every channel's torque. Stage one's output is stage two's whole input (it passes the two torques
+on), and stage two passes the machine's values on beside the command, so that the supervisor needs no
+Multiplexer between the stages and one Demultiplexer after them: each leaf of a Diagram costs a tick
+about as much as a hundred symbolic nodes (docs/safety.md, "Its cost"). The fault flag is stage two's,
+from stage one's instant cause and state as Variables, not a second evaluation of the instant causes.
 
 Drake's symbolic evaluation throws on a division by zero and on sqrt of a NaN, and if_then_else
 evaluates only the branch it takes: every division and square root below sits in the branch whose
@@ -86,10 +90,13 @@ def _whole_scale(tau, limits):
     return scale
 
 
+GATES = ("rendering_gain", "compensation_gain", "instant_cause", "state", "cause")  # after the two torques
+
+
 def gate_law(u: LawInputs, force_limit: float, force_fault_limit: float):
-    """Stage one, Expressions [instant_cause, fault, state, cause, rendering_gain, compensation_gain]: the
-    instant causes, and the factors on T F (ramp times clamp) and on the compensation (ramp), zero
-    whenever the command is off."""
+    """Stage one, Expressions [rendering (n), compensation (n), rendering_gain, compensation_gain,
+    instant_cause, state, cause]: the torques passed on, the factors on T F (ramp times clamp) and on the
+    compensation (ramp), zero whenever the command is off, and the instant causes."""
     finite = _finite(list(u.rendering) + list(u.compensation) + list(u.force) + list(u.angle) + list(u.velocity))
     # |F|, read only where every input is finite (in instant's finite branch, and under `on`, which needs
     # instant == 0): an Expression is evaluated wherever it appears, so the finite test, a sum over
@@ -105,25 +112,31 @@ def gate_law(u: LawInputs, force_limit: float, force_fault_limit: float):
     on = symbolic.logical_and(symbolic.logical_and(instant == 0.0, active), ramp > 0.0)
     clamp = symbolic.if_then_else(magnitude > force_limit, force_limit / magnitude, 1.0) \
         if force_limit < np.inf else symbolic.Expression(1.0)
-    fault = symbolic.if_then_else(symbolic.logical_or(state == _FAULT, instant != 0.0), 1.0, 0.0)
-    return [instant, fault, state, u.machine[CAUSE], symbolic.if_then_else(on, ramp * clamp, 0.0),
-            symbolic.if_then_else(on, ramp, 0.0)]
+    return list(u.rendering) + list(u.compensation) + [
+        symbolic.if_then_else(on, ramp * clamp, 0.0), symbolic.if_then_else(on, ramp, 0.0), instant, state,
+        u.machine[CAUSE]]
 
 
-def scaling_law(rendering, compensation, rendering_gain, compensation_gain, torque_limit, scale_saturated: bool):
-    """Stage two, Expressions [joint_torque (n), force_scale] from the Variables T F, the compensation and
-    stage one's two gains: the rendered part scaled at a saturated channel (when scale_saturated)."""
-    n = len(rendering)
+def scaling_law(torques, gates, torque_limit, scale_saturated: bool):
+    """Stage two, Expressions [joint_torque (n), force_scale, instant_cause, fault, state, cause] from the
+    Variables of stage one's output (torques: T F and the compensation, gates: GATES): the rendered part
+    scaled at a saturated channel (when scale_saturated); fault 1.0 in FAULT or while an instant cause is
+    present."""
+    n = len(torques) // 2
+    rendering, compensation = torques[:n], torques[n:]
+    rendering_gain, compensation_gain, instant, state, cause = gates
+    passed = [instant, symbolic.if_then_else(symbolic.logical_or(state == _FAULT, instant != 0.0), 1.0, 0.0),
+              state, cause]
     on = compensation_gain > 0.0  # stage one's gains are zero (and its inputs maybe NaN) when off
     shown = [rendering_gain * rendering[i] for i in range(n)]
     held = [compensation_gain * compensation[i] for i in range(n)]
     tau = [shown[i] + held[i] for i in range(n)]
     if not scale_saturated:
-        return [symbolic.if_then_else(on, t, 0.0) for t in tau] + [rendering_gain]
+        return [symbolic.if_then_else(on, t, 0.0) for t in tau] + [rendering_gain] + passed
     saturated = _any([abs(tau[i]) > torque_limit[i] for i in range(n)])
     held_saturated = _any([abs(held[i]) > torque_limit[i] for i in range(n)])
     joint, whole = _joint_scale(shown, held, torque_limit), _whole_scale(tau, torque_limit)
     torque = [symbolic.if_then_else(on, symbolic.if_then_else(saturated, symbolic.if_then_else(
         held_saturated, tau[i] * whole, joint * shown[i] + held[i]), tau[i]), 0.0) for i in range(n)]
     return torque + [symbolic.if_then_else(on, rendering_gain * symbolic.if_then_else(saturated, symbolic.if_then_else(
-        held_saturated, whole, joint), 1.0), 0.0)]
+        held_saturated, whole, joint), 1.0), 0.0)] + passed

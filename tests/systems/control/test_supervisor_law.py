@@ -1,5 +1,5 @@
-"""The command law's stage one speaks the supervisor's enums: the instant cause it finds, and the state and
-cause it passes on, are SafetyState / FaultCause members, and it reads the state machine's state by them."""
+"""The command law speaks the supervisor's enums: the instant cause stage one finds, and the state and cause
+the stages pass on, are SafetyState / FaultCause members, and they read the state machine's state by them."""
 
 import math
 
@@ -8,23 +8,39 @@ import pytest
 from pydrake import symbolic
 
 from hapticsim.systems.control.safety_supervisor import FaultCause, SafetyState
-from hapticsim.systems.control.supervisor_law import CAUSE, MACHINE_SIZE, RAMP, STATE, LawInputs, gate_law
+from hapticsim.systems.control.supervisor_law import (
+    CAUSE,
+    MACHINE_SIZE,
+    RAMP,
+    STATE,
+    LawInputs,
+    gate_law,
+    scaling_law,
+)
 
 N = 3
 FORCE_LIMIT, FAULT_LIMIT = 10.0, 20.0
 
 
+def _evaluated(expressions, env):
+    return [(e if isinstance(e, symbolic.Expression) else symbolic.Expression(e)).Evaluate(env) for e in expressions]
+
+
 def _gates(state, cause=FaultCause.NONE, ramp=1.0, force=(1.0, 0.0, 0.0), angle=0.1, stop=0.0, rejected=0.0):
-    """[instant_cause, fault, state, cause, rendering_gain, compensation_gain] for one situation."""
+    """[instant_cause, fault, state, cause, rendering_gain, compensation_gain] for one situation: stage one's,
+    and the fault flag that stage two makes of them."""
     u = LawInputs.make(N)
     machine = np.zeros(MACHINE_SIZE)
     machine[STATE], machine[CAUSE], machine[RAMP] = float(state), float(cause), ramp
     values = np.concatenate([np.full(N, 0.2), np.full(N, 0.1), force, np.full(N, angle), np.zeros(N),
                              [stop, rejected], machine])
-    env = dict(zip(u.vector(), values))
-    # Stage one passes the state and cause on as the machine's Variables themselves.
-    return [(e if isinstance(e, symbolic.Expression) else symbolic.Expression(e)).Evaluate(env)
-            for e in gate_law(u, FORCE_LIMIT, FAULT_LIMIT)]
+    # Stage one passes the torques, the state and the cause on as its input Variables themselves.
+    gates = _evaluated(gate_law(u, FORCE_LIMIT, FAULT_LIMIT), dict(zip(u.vector(), values)))
+    stage = symbolic.MakeVectorVariable(len(gates), "stage")
+    commands = _evaluated(scaling_law(stage[:2 * N], stage[2 * N:], [1.0] * N, True), dict(zip(stage, gates)))
+    rendering_gain, compensation_gain, instant, passed_state, passed_cause = gates[2 * N:]
+    assert commands[N + 1:] == [instant, commands[N + 2], passed_state, passed_cause]
+    return [instant, commands[N + 2], passed_state, passed_cause, rendering_gain, compensation_gain]
 
 
 @pytest.mark.parametrize("situation, expected_cause", [
