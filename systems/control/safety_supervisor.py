@@ -265,7 +265,7 @@ class SupervisorLogic(LeafSystem):
 
     def _update(self, context, discrete_state):
         # Drake hands the update the state's current values: changed in place, read without a copy.
-        x = discrete_state.get_mutable_vector(self._xd).get_mutable_value()
+        x = discrete_state.get_mutable_value(self._xd)
         cause = self._latched_cause(context, x)
         enable = self._on(self._enable, context)
         rising = enable and x[LAST_ENABLE] == 0.0
