@@ -12,8 +12,7 @@ import sys
 
 import numpy as np
 from pydrake import symbolic
-from pydrake.common.value import Value
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import AffineSystem, SymbolicVectorSystem
 
 from hapticsim.systems.validation import positive_int
@@ -42,7 +41,8 @@ class ReadingGuard(LeafSystem):
     Args:
         num_joints: n (>= 1).
         period: s, > 0, the control period.
-        accepted: theta -> bool, the model's test of a finite reading (None: every finite one).
+        accepted: theta -> bool, the model's test of a finite reading (None: every finite one). Asked by
+            each callback of a tick that needs the verdict, with the same reading: a memoized test costs once.
     """
 
     def __init__(self, num_joints, period, accepted=None):
@@ -57,21 +57,16 @@ class ReadingGuard(LeafSystem):
         self._held = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._hold)
         self.DeclareInitializationDiscreteUpdateEvent(self._first_hold)
-        # This tick's verdict on the reading, computed once for both outputs and the update.
-        self._verdict = self.DeclareCacheEntry(
-            description="verdict", value_producer=ValueProducer(allocate=lambda: Value[object](None),
-                                                                calc=self._calc_verdict),
-            prerequisites_of_calc={self.all_input_ports_ticket()})
         self.DeclareVectorOutputPort("joint_angle", n, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()})
         self.DeclareVectorOutputPort("reading_ok", 1, self._calc_ok, prerequisites_of_calc={self.all_input_ports_ticket()})
 
-    def _calc_verdict(self, context, value):
-        angles = self._input.Eval(context)
+    def _verdict(self, angles) -> int:
+        # Computed where each callback needs it rather than in a cache entry, whose calc would be one more
+        # Python callback a tick: `accepted` is the model's memo, which answers a reading asked again at once.
         if not math.isfinite(sum(angles.tolist())):
-            value.set_value(_NON_FINITE)
-        else:
-            value.set_value(_GOOD if self._accepted is None or bool(self._accepted(angles)) else _REJECTED)
+            return _NON_FINITE
+        return _GOOD if self._accepted is None or bool(self._accepted(angles)) else _REJECTED
 
     def _first_hold(self, context, discrete_state):
         # Finite is all that is asked at initialization: the station's own first reading may not be in
@@ -82,15 +77,16 @@ class ReadingGuard(LeafSystem):
             discrete_state.get_mutable_vector(self._held).SetFromVector(angles)
 
     def _hold(self, context, discrete_state):
-        if self._verdict.Eval(context) == _GOOD:
-            discrete_state.get_mutable_vector(self._held).SetFromVector(self._input.Eval(context))
+        angles = self._input.Eval(context)
+        if self._verdict(angles) == _GOOD:
+            discrete_state.get_mutable_vector(self._held).SetFromVector(angles)
 
     def _calc(self, context, output):
-        good = self._verdict.Eval(context) == _GOOD
-        output.SetFromVector(self._input.Eval(context) if good else context.get_discrete_state(self._held).value())
+        angles = self._input.Eval(context)
+        output.SetFromVector(angles if self._verdict(angles) == _GOOD else context.get_discrete_state(self._held).value())
 
     def _calc_ok(self, context, output):
-        output.SetAtIndex(0, 0.0 if self._verdict.Eval(context) == _REJECTED else 1.0)
+        output.SetAtIndex(0, 0.0 if self._verdict(self._input.Eval(context)) == _REJECTED else 1.0)
 
 
 class FiniteReadingGuard(Diagram):
