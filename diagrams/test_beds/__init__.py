@@ -14,10 +14,10 @@ from hapticsim.diagrams.test_beds.base import TestBedBase
 from hapticsim.diagrams.test_beds.force_clamp import ForceClamp
 from hapticsim.diagrams.test_beds.free import Free
 from hapticsim.diagrams.test_beds.linear_stage import LinearStage
-from hapticsim.diagrams.test_beds.operator_hand import OperatorHand
+from hapticsim.diagrams.test_beds.operator_hand import HandMultisine, OperatorHand
 
 # The scenario's tagged union: yaml_load_typed picks the member by its YAML tag.
 TestBed = Union[Free, ForceClamp, LinearStage, OperatorHand]
 
 
-__all__ = ["TestBed", "TestBedBase", "Free", "ForceClamp", "LinearStage", "OperatorHand"]
+__all__ = ["TestBed", "TestBedBase", "Free", "ForceClamp", "LinearStage", "OperatorHand", "HandMultisine"]

@@ -1,4 +1,5 @@
-"""An operator's hand that holds the handle through a soft grasp and moves it along a random smooth path."""
+"""An operator's hand that holds the handle through a soft grasp and moves it along a random smooth path, or
+along a multisine made for measuring what it feels."""
 
 import math
 from dataclasses import dataclass, field
@@ -9,10 +10,40 @@ from pydrake.multibody.tree import SpatialInertia
 from hapticsim.diagrams.test_beds.base import TestBedBase
 from hapticsim.systems.instruments.hand_grasp import OperatorHandGrasp
 from hapticsim.systems.instruments.hand_path import HandPath
+from hapticsim.systems.instruments.multisine_path import MultisinePath, multisine_harmonics
 
 # The literature's fingertip grasp (OperatorHand's docstring: Hajian and Howe, 1997): kg, N*s/m, N/m.
 LITERATURE_HAND = {"mass": 0.006, "damping": 3.0, "stiffness": 400.0}
 HAND_MASS_RADIUS_M = 0.01  # m, the hand's mass is a solid ball this size about the handle point
+
+
+@dataclass
+class HandMultisine:
+    """`multisine: {...}` of an OperatorHand: its point follows a periodic multisine rather than the random
+    waypoints (systems/instruments/multisine_path.py): components on every multiple of 1 / period_s within
+    band_hz, each of the same velocity amplitude, Schroeder's phases, faded in over the first period from
+    start_time; the hand's amplitude_m is its largest excursion per axis (segment_time and seed unused).
+    A record of whole periods from start_time + period_s on holds each component on one bin of its Fourier
+    transform, so an impedance is read there without leakage (diagrams/studies/teleoperation/transparency.py).
+
+    Defaults: period 2 s, components every 0.5 Hz from 0.5 to 10 Hz (20 of them), the band the
+    teleoperation experiment compares Z_t over.
+    """
+
+    period_s: float = 2.0  # s, the multisine's period (1 / period_s Hz between its components)
+    band_hz: list[float] = field(default_factory=lambda: [0.5, 10.0])  # Hz, its lowest and highest component
+
+    def validate(self):
+        if not (math.isfinite(self.period_s) and self.period_s > 0):
+            raise ValueError(f"OperatorHand.multisine.period_s must be positive (got {self.period_s} s)")
+        if len(self.band_hz) != 2 or not all(math.isfinite(f) for f in self.band_hz) \
+                or not 0 < self.band_hz[0] <= self.band_hz[1]:
+            raise ValueError(f"OperatorHand.multisine.band_hz needs [low, high] with 0 < low <= high Hz "
+                             f"(got {self.band_hz})")
+        if not multisine_harmonics(self.period_s, self.band_hz):
+            raise ValueError(f"OperatorHand.multisine: no multiple of 1 / period_s = {1 / self.period_s:g} Hz "
+                             f"lies in band_hz {self.band_hz}")
+        return self
 
 
 @dataclass
@@ -71,6 +102,9 @@ class OperatorHand(TestBedBase):
     A lighter damper than the relaxed default's 5 N*s/m: Colgate and Brown's bound 2 b / T, with b mostly
     the hand's damping here, is then about 6000 N/m rather than 10 000 N/m.
 
+    multisine (HandMultisine, default none): the hand's point follows a periodic multisine in place of the
+    waypoints, for measuring an impedance at the handle (amplitude_m is then its largest excursion).
+
     Signals: sensor_force (3, N, base frame) and hand_position (3, m, base frame). Summary:
     max_hand_force_N, the largest hand force per axis once the hand moves.
     """
@@ -86,6 +120,9 @@ class OperatorHand(TestBedBase):
     # hold of the handle where it is
     press_offset_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     mass: float = 0.0  # kg, of the hand, carried by the handle point; 0: none
+    # the hand's point follows this multisine (HandMultisine; amplitude_m its largest excursion per axis)
+    # instead of the random waypoints; none: the waypoints
+    multisine: HandMultisine | None = None
 
     signals = ("sensor_force", "hand_position")
 
@@ -112,9 +149,14 @@ class OperatorHand(TestBedBase):
             raise ValueError(f"OperatorHand.mass must be a finite mass >= 0 in kg (got {self.mass})")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"OperatorHand.seed must be a whole number >= 0 (got {self.seed})")
+        if self.multisine is not None:
+            self.multisine.validate()
         return self
 
-    def _hand_path(self) -> HandPath:
+    def _hand_path(self) -> HandPath | MultisinePath:
+        if self.multisine is not None:
+            return MultisinePath(tuple(self.amplitude_m), self.multisine.period_s, tuple(self.multisine.band_hz),
+                                 self.start_time)
         return HandPath(self.seed, tuple(self.amplitude_m), self.segment_time, self.start_time)
 
     def waypoints(self, count: int) -> np.ndarray:
@@ -122,7 +164,7 @@ class OperatorHand(TestBedBase):
 
         Drawn in sequence from the seed, so a longer list begins with a shorter one.
         """
-        return self._hand_path().waypoints(count)
+        return HandPath(self.seed, tuple(self.amplitude_m), self.segment_time, self.start_time).waypoints(count)
 
     def path(self, t):
         """(position (..., 3) m relative to the start, velocity (..., 3) m/s) of the hand at time(s) t (s)."""
@@ -146,7 +188,8 @@ class OperatorHand(TestBedBase):
             OperatorHandGrasp(handle.body().index(), handle.GetFixedPoseInBodyFrame().translation(),
                               self._hand_point(plant, anchor_position),
                               self.stiffness, self.damping, amplitude_m=self.amplitude_m,
-                              segment_time=self.segment_time, start_time=self.start_time, seed=self.seed),
+                              segment_time=self.segment_time, start_time=self.start_time, seed=self.seed,
+                              path=self._hand_path()),
         )
         builder.Connect(plant.get_body_poses_output_port(), grasp.get_input_port(0))
         builder.Connect(plant.get_body_spatial_velocities_output_port(), grasp.get_input_port(1))

@@ -38,10 +38,12 @@ class OperatorHandGrasp(LeafSystem):
         p_start: the hand's start point, the handle's initial position (m, base frame).
         stiffness (N/m), damping (N*s/m): the grasp's (finite, >= 0).
         amplitude_m (3, m), segment_time (s, > 0), start_time (s), seed: the hand's path (HandPath).
+        path: the hand's path in their place, if given (a HandPath or a MultisinePath: `at(t)` gives its
+            offset (m) and velocity (m/s) as lists).
     """
 
     def __init__(self, body_index, p_BH, p_start, stiffness, damping, *, amplitude_m, segment_time, start_time,
-                 seed):
+                 seed, path=None):
         super().__init__()
         if not all(math.isfinite(x) and x >= 0 for x in (stiffness, damping)):
             raise ValueError(f"OperatorHandGrasp needs finite stiffness and damping >= 0 (got {stiffness}, {damping})")
@@ -56,7 +58,7 @@ class OperatorHandGrasp(LeafSystem):
         if self._p_BH.shape != (3,) or self._p_start.shape != (3,):
             raise ValueError(f"OperatorHandGrasp needs 3-vectors p_BH and p_start (got {p_BH}, {p_start})")
         self._k, self._c = float(stiffness), float(damping)
-        self._hand_path = HandPath(seed, tuple(amplitude_m), segment_time, start_time)
+        self._hand_path = path if path is not None else HandPath(seed, tuple(amplitude_m), segment_time, start_time)
         self._path_at = (None, None)  # (t, path(t)): the outputs of one instant share it
         self._poses = self.DeclareAbstractInputPort("body_poses", Value[list[RigidTransform]]([]))
         self._velocities = self.DeclareAbstractInputPort(
