@@ -176,7 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--grid", help="delta experiments: the passive-fitted calibration grid for the combined "
                             "compensation (default: calibrate the region the experiment uses)")
     experiment.add_argument("--workers", type=int, help="delta experiments: calibration worker processes (default 2); "
-                            "z-width, teleoperation: simulation processes (default 1)")
+                            "z-width: simulation processes (default 1); teleoperation: (default 2, or 1 on one core)")
     experiment.add_argument("--dask", metavar="ADDRESS|local:N", help="delta experiments: run the calibrations on "
                             "the Dask scheduler at ADDRESS, or on a local cluster of N processes (needs "
                             "hapticsim[cluster]); instead of --workers")

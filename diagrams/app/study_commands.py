@@ -1,5 +1,6 @@
 """Subcommands that run studies: optimize-passive, bench, evaluate, experiment, report."""
 
+import os
 import sys
 from pathlib import Path
 
@@ -109,13 +110,18 @@ def _z_width(args) -> int:
     return emit(result, args.json)
 
 
+# the teleoperation experiment's default simulation processes: its runs are independent, and two fill the
+# two cores it is sized for (the quick experiment in under 3 minutes)
+TELEOPERATION_WORKERS = min(2, os.cpu_count() or 1)
+
+
 def _teleoperation(args) -> int:
     if args.device is None:
         raise ValueError("experiment teleoperation needs a device: hapticsim experiment teleoperation five-link|delta")
     refuse_given(args, ["grid", "dask", "params", "scenario"], "other experiments")
     check_workers(args)
     settings = TeleoperationSettings.quick_settings() if args.quick else TeleoperationSettings()
-    settings.workers = args.workers or 1
+    settings.workers = args.workers or TELEOPERATION_WORKERS
     out = args.out or f"out/teleoperation-{args.device}"
     check_outputs(out_dir=out, json_path=args.json)
     return emit(run_teleoperation(args.device, settings, out_dir=out, progress=Progress()), args.json)

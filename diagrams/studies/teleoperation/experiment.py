@@ -5,8 +5,9 @@ architecture's stability over delay and wall stiffness, its transparency, and th
 2. Position-force's delay boundary on three walls, from the linearized loop (two_port.py) and simulated
    (stability.py: bisection on the delay).
 3. The stability map of every architecture over the delays and stiffnesses, and each run's channel energy.
-4. Z_t at zero delay, measured from the hand's excitation (transparency.py) in free space and against a
-   soft wall, beside Lawrence's formula on the linearized two-port.
+4. Z_t at zero delay, measured from the hand's multisine (transparency.py) at each of its components in
+   free space and against a soft wall, beside Lawrence's formula on the linearized two-port, and their
+   largest gap (dB).
 5. The passivity observer's energy on position-force where it is unstable, without and with the controller;
    the wave channel's position drift against the theory's.
 """
@@ -40,8 +41,7 @@ from hapticsim.diagrams.teleoperation.remote_robot import add_remote_robot, axis
 # name: (architecture, passivity controller)
 ARCHITECTURES = {"position-position": (POSITION_POSITION, False), "position-force": (POSITION_FORCE, False),
                  "wave-variables": (WAVE_VARIABLES, False), "position-force-tdpa": (POSITION_FORCE, True)}
-BAND_HZ = (0.5, 10.0)  # the band Z_t is compared in
-COHERENT = 0.9  # the coherence above which a Z_t estimate counts
+BAND_HZ = transparency.EXCITATION_BAND_HZ  # the band Z_t is compared in: the multisine's
 
 
 @dataclass
@@ -52,8 +52,7 @@ class TeleoperationSettings:
     boundary_resolution_s: float = 0.002  # s
     longest_delay_s: float = 0.2  # s, each way
     soft_stiffness: float = 300.0  # N/m, the soft wall of the transparency runs
-    transparency_duration_s: float = 8.0  # s
-    transparency_segment_s: float = 2.0  # s, Welch's segments (the frequency resolution's inverse)
+    transparency_periods: int = 4  # the multisine's whole periods recorded per run (Z_t is read on them)
     passivity_stiffness: float = 10000.0  # N/m, the wall of the passivity controller's run
     passivity_delay_s: float = 0.06  # s, where position-force is unstable against it
     drift_delay_s: float = 0.2  # s, the wave run whose drift is compared with the theory's
@@ -64,7 +63,7 @@ class TeleoperationSettings:
     @classmethod
     def quick_settings(cls) -> "TeleoperationSettings":
         return cls(delays_s=(0.0, 0.05, 0.2), stiffnesses=(300.0, 30000.0), boundary_resolution_s=0.004,
-                   transparency_duration_s=4.0, transparency_segment_s=1.0, drift_duration_s=3.0, quick=True)
+                   transparency_periods=1, drift_duration_s=3.0, quick=True)
 
 
 def loop_model(scenario: Scenario, master: MasterModel) -> LoopModel:
@@ -103,10 +102,10 @@ def passivity_run(name, scenario, passivity, delay, stiffness, quick):
                 np.sum((log.signals["desired_force"] - tool)[keep] ** 2, axis=1))))}
 
 
-def _transparency(name, scenario, architecture, passivity, remote, stiffness, duration, segment):
+def _transparency(name, scenario, architecture, passivity, remote, stiffness, periods):
     run = transparency.transparency_scenario(scenario, architecture=architecture, passivity=passivity,
-                                             remote=remote, stiffness=stiffness, duration=duration)
-    return transparency.transparency_run(name, run, segment)
+                                             remote=remote, stiffness=stiffness, periods=periods)
+    return transparency.transparency_run(name, run)
 
 
 def _wave_drift(name, scenario, delay, duration):
@@ -143,27 +142,37 @@ def _delay_key(delay):
     return f"{1e3 * delay:g}"
 
 
+def _db(z) -> list[float]:
+    return (20 * np.log10(np.abs(z))).tolist()
+
+
+def _degrees(z) -> list[float]:
+    return np.degrees(np.angle(z)).tolist()
+
+
 def _transparency_summary(model, architecture, runs, soft_stiffness):
-    """Z_t measured and predicted in free space and against the soft wall, and their largest gap (dB)."""
+    """Z_t measured at the multisine's components and predicted by Lawrence's formula, in free space and
+    against the soft wall, their gap at each component and the largest (dB); against the wall Z_t / Z_e too."""
     out = {}
     for remote, run in runs.items():
         f = np.asarray(run["frequency_Hz"])
-        band = (f >= BAND_HZ[0]) & (f <= BAND_HZ[1])
         ze = (lambda s: 0.0) if remote == "free" else (lambda s: wall_impedance(soft_stiffness, 0.0, s))
-        predicted = predicted_transparency(model, architecture, f[band], ze)
-        measured = np.asarray(run["Zt"])[band]
+        predicted = predicted_transparency(model, architecture, f, ze)
+        measured = np.asarray(run["Zt"])
         gap = 20 * np.log10(np.abs(measured) / np.abs(predicted))
-        coherent = np.asarray(run["coherence"])[band] >= COHERENT
-        entry = {"frequency_Hz": f[band].tolist(), "Zt_dB": (20 * np.log10(np.abs(measured))).tolist(),
-                 "Zt_predicted_dB": (20 * np.log10(np.abs(predicted))).tolist(),
-                 "coherence": np.asarray(run["coherence"])[band].tolist(),
-                 "max_error_dB": float(np.abs(gap).max()),
-                 "max_error_coherent_dB": float(np.abs(gap[coherent]).max()) if coherent.any() else None}
+        worst = int(np.argmax(np.abs(gap)))
+        entry = {"frequency_Hz": f.tolist(), "Zt_dB": _db(measured), "Zt_phase_deg": _degrees(measured),
+                 "Zt_predicted_dB": _db(predicted), "Zt_predicted_phase_deg": _degrees(predicted),
+                 "gap_dB": gap.tolist(), "largest_gap_dB": float(abs(gap[worst])),
+                 "largest_gap_at_Hz": float(f[worst]), "periods": run["periods"],
+                 "unexcited_force_dB": run["unexcited_force_dB"], "above_band_force_dB": run["above_band_force_dB"]}
         if remote == "wall":
-            ze_db = 20 * np.log10(np.abs([wall_impedance(soft_stiffness, 0.0, 2j * math.pi * x) for x in f[band]]))
-            entry["Ze_dB"] = ze_db.tolist()
-            entry["Zt_over_Ze_dB"] = (np.asarray(entry["Zt_dB"]) - ze_db).tolist()
+            z_e = np.array([wall_impedance(soft_stiffness, 0.0, 2j * math.pi * x) for x in f])
+            entry["Ze_dB"] = _db(z_e)
+            entry["Zt_over_Ze_dB"] = _db(measured / z_e)
+            entry["Zt_over_Ze_predicted_dB"] = _db(predicted / z_e)
         out[remote] = entry
+    out["largest_gap_dB"] = max(entry["largest_gap_dB"] for entry in out.values())
     return out
 
 
@@ -177,9 +186,10 @@ def run_teleoperation(device_name: str, settings: TeleoperationSettings | None =
         raise ValueError(f"the {device.name} device has no teleoperation scenario")
     name, scenario = load_scenario(device.teleoperation_scenario)
     say(f"identifying the {device.name} master along z ...")
-    impedances = _map([(identification.response_at, (name, scenario, 2, f))
-                       for f in identification.FREQUENCIES_HZ], settings.workers)
-    master = identification.fit_master(identification.FREQUENCIES_HZ, impedances)
+    responses = _map([(identification.response_at, (name, scenario, 2, f))
+                      for f in identification.FREQUENCIES_HZ], settings.workers)
+    master = identification.fit_master(identification.FREQUENCIES_HZ, responses, scenario.test_bed.stiffness,
+                                       scenario.test_bed.damping)
     model = loop_model(scenario, master)
     analytic = {f"{k:g}": position_force_boundary(model, k) for k in
                 sorted(set(settings.stiffnesses) | set(settings.boundary_stiffnesses))}
@@ -195,7 +205,7 @@ def run_teleoperation(device_name: str, settings: TeleoperationSettings | None =
                 keys.append(("cell", label, delay, k))
         for remote, k in (("free", settings.soft_stiffness), ("wall", settings.soft_stiffness)):
             jobs.append((_transparency, (name, scenario, architecture, passivity, remote, k,
-                                         settings.transparency_duration_s, settings.transparency_segment_s)))
+                                         settings.transparency_periods)))
             keys.append(("transparency", label, remote))
     for passivity in (False, True):
         jobs.append((passivity_run, (name, scenario, passivity, settings.passivity_delay_s,

@@ -8,13 +8,23 @@ loop with the hand's grasp and a wall K_e crosses into instability (the characte
 the imaginary axis).
 
 The model, per axis (s = j omega, h the period):
-- master: F_h + F_d e^{-s tau} = (b_m + s m_m + k_m / s) V_m, with m_m, b_m, k_m and tau (the latency from a desired force
-  to the handle's motion) identified on the device (master_identification.py); the velocity the laws
+- master: F_h + F_d e^{-s tau} = Z_m(s) V_m, Z_m = b_m + s m_m + k_m / s less the hand's lateral hold's term,
+  with its parameters and tau (the latency from a desired force to the handle's motion) identified on the
+  device held by the hand (master_identification.py); the velocity the laws
   read is the controller's filtered backward difference, H_v(s) V_m (HandleState's filter, exactly);
 - slave: F_a e^{-s h} - F_e = s m_s V_s (the plant applies an actuation from its next step on); its PD
   F_a = (kp / s + kd H_v) V_md - (kp / s + kd) V_s on the master's delayed position and velocity;
 - the tool's force is the plant's sampled output, one period old: e^{-s h} F_e;
 - the channel: e^{-s T} each way;
+- at zero delay the two ends meet directly (no channel system between them), and the order of a tick
+  shows: the plants step first, reading the other systems as they stand before the tick's updates, and
+  those systems' updates then read the plants after their step. So the slave's law reads the handle's
+  velocity estimate as the filter holds it with no new displacement, a H_v V_m (a the filter's pole), and
+  the master's law reads the slave's state or the tool's force of the step just taken, with no period's
+  age. With a delay the channel's delay line samples like any other system and neither shows. Measured in
+  the simulated loop: the slave's plant integrates exactly kp (x_m - x_s) + kd (a v_m - v_s) at zero delay
+  (the logged PD force less the tool's inertial force is kd (1 - a) v_m to 1e-15 N); position-position in
+  free space at zero delay then matches this model within 0.9 dB, and at one period's delay the plain one;
 - the hand (stability): F_h = -(k_h + b_h s) X_m, its point held.
 """
 
@@ -30,17 +40,28 @@ POSITION_POSITION, POSITION_FORCE, WAVE_VARIABLES = "position-position", "positi
 
 @dataclass(frozen=True)
 class MasterModel:
-    """The device's handle along one axis: mass (kg), damping (N*s/m), latency (s, desired force to
-    motion) and the stiffness (N/m) of what holds it in place (gravity compensation's residue)."""
+    """The device's handle along one axis as the operator's hand holds it: mass (kg), damping (N*s/m),
+    latency (s, desired force to motion), the stiffness (N/m) of what holds it in place (gravity
+    compensation's residue), and the hand's hold across the axis: the handle's Cartesian inertia couples the
+    axis (coupling_mass, kg) to a lateral motion (lateral_mass, kg) that the grasp resists (hold_stiffness,
+    N/m, hold_damping, N*s/m; master_identification.py). A coupling_mass of 0: no lateral term."""
 
     mass: float
     damping: float
     latency: float
     stiffness: float = 0.0
+    lateral_mass: float = 0.0
+    coupling_mass: float = 0.0
+    hold_stiffness: float = 0.0
+    hold_damping: float = 0.0
 
-    def impedance(self, s: complex) -> complex:
-        """b + s m + k / s, N*s/m."""
-        return self.damping + s * self.mass + self.stiffness / s
+    def impedance(self, s):
+        """b + s m + k / s - (s m_c)^2 / (s m_l + c_l + k_l / s), N*s/m, at s (a scalar or an array)."""
+        z = self.damping + s * self.mass + self.stiffness / s
+        if self.coupling_mass == 0.0:
+            return z
+        lateral = s * self.lateral_mass + self.hold_damping + self.hold_stiffness / s
+        return z - (s * self.coupling_mass) ** 2 / lateral
 
 
 @dataclass(frozen=True)
@@ -91,11 +112,14 @@ def _solve(model: LoopModel, architecture: str, s: complex, delay: float, ports)
                                kp / s + kd]
         A[6, [w, u, F_s]] = [1.0, -channel * channel, 2.0 * channel / root]
     else:
-        A[2, [F_a, V_m, V_s]] = [1.0, -(kp / s + kd * hv) * channel, kp / s + kd]
+        direct = delay == 0.0  # the ends meet directly (the module docstring)
+        slave_hv = model.velocity_filter * hv if direct else hv
+        age = 1.0 if direct else hop
+        A[2, [F_a, V_m, V_s]] = [1.0, -(kp / s + kd * slave_hv) * channel, kp / s + kd]
         if architecture == POSITION_FORCE:
-            A[3, [F_d, F_e]] = [1.0, kf * channel * hop]
+            A[3, [F_d, F_e]] = [1.0, kf * channel * age]
         else:  # the master's PD on the slave's delayed position and velocity (its sampled state)
-            A[3, [F_d, V_s, V_m]] = [1.0, -kf * (kp / s + kd) * channel * hop, kf * (kp / s + kd * hv)]
+            A[3, [F_d, V_s, V_m]] = [1.0, -kf * (kp / s + kd) * channel * age, kf * (kp / s + kd * hv)]
         A[4, u], A[5, w], A[6, F_s] = 1.0, 1.0, 1.0
     for k, (coefficients, value) in enumerate(ports):
         A[7 + k, :4] = coefficients
@@ -138,7 +162,7 @@ def position_force_loop_gain(model: LoopModel, stiffness: float, s):
     latency but the channel's in)."""
     m, h = model.master, model.period
     hv = velocity_filter_response(model, s)
-    master = s * (m.damping + s * m.mass + m.stiffness / s) + model.hand_stiffness + model.hand_damping * s
+    master = s * m.impedance(s) + model.hand_stiffness + model.hand_damping * s
     slave = model.slave_mass * s * s + (model.slave_kp + model.slave_kd * s) * np.exp(-s * h) + stiffness
     forward = (model.slave_kp + model.slave_kd * s * hv) * np.exp(-s * h)
     latency = np.exp(-s * (m.latency + h))

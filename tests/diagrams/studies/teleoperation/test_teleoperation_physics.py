@@ -1,14 +1,14 @@
 """The teleoperation loop simulated with the five-link device as master, against the analysis and the
-theory: position-force's delay boundary, the wave channel's energy at a long delay, and the passivity
-controller's energy bound."""
+theory: position-force's delay boundary, the wave channel's energy at a long delay, the passivity
+controller's energy bound, and Z_t at zero delay against Lawrence's formula."""
 
 import numpy as np
 import pytest
 
 from hapticsim.diagrams.scenarios.scenario import load_scenario
-from hapticsim.diagrams.studies.teleoperation import master_identification, stability
-from hapticsim.diagrams.studies.teleoperation.experiment import loop_model, observed_energy
-from hapticsim.diagrams.studies.teleoperation.two_port import position_force_boundary
+from hapticsim.diagrams.studies.teleoperation import master_identification, stability, transparency
+from hapticsim.diagrams.studies.teleoperation.experiment import _transparency_summary, loop_model, observed_energy
+from hapticsim.diagrams.studies.teleoperation.two_port import POSITION_POSITION, position_force_boundary
 
 
 @pytest.fixture(scope="module")
@@ -18,10 +18,18 @@ def five_link():
 
 
 @pytest.fixture(scope="module")
-def boundary(five_link):
+def master(five_link):
     name, scenario = five_link
     master = master_identification.identify_master(name, scenario)
     assert 0.1 < master.mass < 1.0  # the handle's effective mass along z, a few hundred grams
+    # held by the hand across z, the handle's inertia couples to a lateral motion the grasp resists
+    assert 0.0 < master.coupling_mass < master.mass and master.hold_stiffness == scenario.test_bed.stiffness
+    return master
+
+
+@pytest.fixture(scope="module")
+def boundary(five_link, master):
+    _, scenario = five_link
     return position_force_boundary(loop_model(scenario, master), 10000.0)["delay_s"]
 
 
@@ -60,3 +68,18 @@ def test_the_passivity_controller_stabilizes_position_force_and_holds_its_energy
     assert np.max(with_pc.signals["passivity_damping"]) > 0  # it had to act
     # what the observer sees go missing is a fraction of what it does without the controller
     assert with_pc.signals["observed_energy"].min() > 0.3 * observed_energy(without).min()
+
+
+def test_position_position_at_zero_delay_matches_lawrences_formula_within_3_dB(five_link, master):
+    """One period of the hand's multisine in free space: Z_t at every component from 0.5 to 10 Hz against
+    the two-port's prediction (the master identified, the slave and the laws modelled)."""
+    name, scenario = five_link
+    run = transparency.transparency_scenario(scenario, architecture=POSITION_POSITION, passivity=False,
+                                             remote="free", stiffness=300.0, periods=1)
+    measured = transparency.transparency_run(name, run)
+    assert len(measured["frequency_Hz"]) == 20
+    summary = _transparency_summary(loop_model(scenario, master), POSITION_POSITION, {"free": measured}, 300.0)
+    assert summary["free"]["largest_gap_dB"] < 3.0
+    # at 0.5 Hz the slave's PD, tracking the handle, shows as a damper of several N*s/m: the phase is far
+    # from a mass's 90 degrees, and the prediction follows it
+    assert summary["free"]["Zt_phase_deg"][0] < 45 and summary["free"]["Zt_predicted_phase_deg"][0] < 45
