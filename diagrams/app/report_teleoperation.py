@@ -32,7 +32,9 @@ def teleoperation_results(out: Path) -> dict:
                                    stiffness=WAVE_STIFFNESS, quick=True)
     result = {
         "scenario": SCENARIO, "master": {"mass_kg": master.mass, "damping_N_s_per_m": master.damping,
-                                         "stiffness_N_per_m": master.stiffness, "latency_s": master.latency},
+                                         "stiffness_N_per_m": master.stiffness, "latency_s": master.latency,
+                                         "coupling_mass_kg": master.coupling_mass,
+                                         "lateral_mass_kg": master.lateral_mass},
         "position_force_boundary_ms": {k: (1e3 * v["delay_s"] if math.isfinite(v["delay_s"]) else None)
                                        for k, v in boundary.items()},
         "passivity": {"delay_ms": 1e3 * PASSIVITY_DELAY_S, "stiffness_N_per_m": PASSIVITY_STIFFNESS,
@@ -66,8 +68,9 @@ def teleoperation_section(out: Path, progress=None) -> tuple[str, dict]:
     html_text = f"""<h2>Teleoperation</h2>
 <p>The five-link device (its own controller chain, safety supervisor and simulated station, the operator's hand
 pressing it) as the master of a remote Cartesian robot over a delayed channel (docs/teleoperation.md). The
-master's handle, identified in free space along z: {m['mass_kg']:.3f} kg, {m['damping_N_s_per_m']:.3g} N*s/m,
-{m['stiffness_N_per_m']:.3g} N/m, latency {1e3 * m['latency_s']:.2f} ms. The stability maps, the simulated
+master's handle, identified along z as the hand holds it: {m['mass_kg']:.3f} kg, {m['damping_N_s_per_m']:.3g} N*s/m,
+{m['stiffness_N_per_m']:.3g} N/m, latency {1e3 * m['latency_s']:.2f} ms, and the hand's hold across z (coupling mass
+{m['coupling_mass_kg']:.3f} kg, lateral mass {m['lateral_mass_kg']:.3f} kg). The stability maps, the simulated
 boundaries and Z_t come from <code>hapticsim experiment teleoperation DEVICE</code> (minutes), not from this
 page.</p>
 <table><tr><th>Wall K_e</th><th>Position-force: delay each way at which the linearized loop turns unstable</th></tr>
