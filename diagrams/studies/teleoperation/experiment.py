@@ -164,7 +164,10 @@ def _transparency_summary(model, architecture, runs, soft_stiffness):
         entry = {"frequency_Hz": f.tolist(), "Zt_dB": _db(measured), "Zt_phase_deg": _degrees(measured),
                  "Zt_predicted_dB": _db(predicted), "Zt_predicted_phase_deg": _degrees(predicted),
                  "gap_dB": gap.tolist(), "largest_gap_dB": float(abs(gap[worst])),
-                 "largest_gap_at_Hz": float(f[worst]), "periods": run["periods"],
+                 "largest_gap_at_Hz": float(f[worst]),
+                 # on a notch a small difference is many dB: the difference itself, in N*s/m
+                 "largest_difference_N_s_per_m": float(np.abs(measured - predicted).max()),
+                 "periods": run["periods"],
                  "unexcited_force_dB": run["unexcited_force_dB"], "above_band_force_dB": run["above_band_force_dB"]}
         if remote == "wall":
             z_e = np.array([wall_impedance(soft_stiffness, 0.0, 2j * math.pi * x) for x in f])

@@ -4,8 +4,8 @@ The operator's hand moves its point along a multisine (the OperatorHand's `multi
 1 / period from 0.5 to 10 Hz, each of the same velocity amplitude, Schroeder's phases) along the wall's
 normal. Once the fade-in and a settling time are past, the run is periodic: over a record of whole
 periods the discrete Fourier transform holds each component on one bin, and there Z_t is the hand's force
-on the handle over the handle's true velocity, F(k) / (j omega_k X(k)) (the derivative of a periodic signal
-taken exactly). No window, no averaging over segments, no leakage. The bins between the excited ones
+on the handle (as the plant applies it: applied_hand_force) over the handle's true velocity,
+F(k) / (j omega_k X(k)) (the derivative of a periodic signal taken exactly). No window, no averaging over segments, no leakage. The bins between the excited ones
 (with two periods or more) and those above the band hold only what is not the linear periodic response:
 the encoder's quantization, what is left of the transient, and a nonlinearity's harmonics above the band.
 Against the soft wall the hand presses the master down so that the tool stays in contact throughout.
@@ -96,6 +96,22 @@ def multisine_impedance(time, hand_force, handle_position, *, period_s: float, h
             "unexcited_force_dB": level(inside), "above_band_force_dB": level(above)}
 
 
+def applied_hand_force(time, sensor_force, hand) -> np.ndarray:
+    """The hand's force on the handle (N, (N, 3)) as the plant applies it over each step, from the logged
+    sensor force of an OperatorHand.
+
+    A log row holds the plants' states after their step and the signals the other systems computed from
+    them at the tick before (the plants step first in a tick: docs/teleoperation.md), so the logged sensor
+    force pairs the handle's state with the hand's path one period earlier, while the plant's next step
+    takes the grasp's force with the path at the row's own time. The two differ by the path's change over
+    that period through the grasp, k dx_hand + c dv_hand (0.3 N*s/m of damping's worth at 300 N/m and 1 ms,
+    enough to move position-force's notch against a soft wall by 5 dB); this adds it back."""
+    h = float(time[1] - time[0])
+    x_now, v_now = hand.path(time)
+    x_before, v_before = hand.path(time - h)
+    return -sensor_force + hand.stiffness * (x_now - x_before) + hand.damping * (v_now - v_before)
+
+
 def transparency_run(name: str, scenario: Scenario) -> dict:
     """Runs a transparency scenario: {frequency_Hz, Zt (complex array), periods, unexcited_force_dB,
     above_band_force_dB (multisine_impedance), position_error_rms_mm (the master's displacement against the
@@ -104,7 +120,7 @@ def transparency_run(name: str, scenario: Scenario) -> dict:
     log = simulate(name, scenario.validate(name))
     s = log.signals
     hand = scenario.test_bed
-    hand_force = -s["sensor_force"]  # the hand's force on the handle
+    hand_force = applied_hand_force(log.time, s["sensor_force"], hand)
     record_start = hand.start_time + hand.multisine.period_s + SETTLE_S
     measured = multisine_impedance(log.time, hand_force[:, AXIS], s["handle_position"][:, AXIS],
                                    period_s=hand.multisine.period_s, harmonics=multisine_harmonics(hand.multisine.period_s, hand.multisine.band_hz),
