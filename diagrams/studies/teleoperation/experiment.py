@@ -54,9 +54,12 @@ class TeleoperationSettings:
     longest_delay_s: float = 0.2  # s, each way
     soft_stiffness: float = 300.0  # N/m, the soft wall of the transparency runs
     transparency_periods: int = 4  # the multisine's whole periods recorded per run (Z_t is read on them)
-    passivity_stiffness: float = 10000.0  # N/m, the wall of the passivity controller's run
-    passivity_delay_s: float = 0.06  # s, where position-force is unstable against it
-    tracking_delay_s: float = 0.02  # s, where position-force is stable against the same wall: the controller's cost
+    # The passivity controller's run: a wall and delay where position-force is unstable on both devices (the
+    # delta's boundary comes in bands: at 60 ms against 1e4 N/m it is stable again).
+    passivity_stiffness: float = 30000.0  # N/m
+    passivity_delay_s: float = 0.1  # s
+    tracking_stiffness: float = 10000.0  # N/m, the wall of the controller's cost, where position-force is stable
+    tracking_delay_s: float = 0.02  # s
     tracking_duration_s: float = 4.0  # s
     drift_delay_s: float = 0.2  # s, the wave run whose drift is compared with the theory's
     drift_duration_s: float = 6.0  # s
@@ -236,7 +239,7 @@ def run_teleoperation(device_name: str, settings: TeleoperationSettings | None =
                                       settings.passivity_stiffness, settings.quick)))
         keys.append(("passivity", passivity))
         jobs.append((passivity_tracking_run, (name, scenario, passivity, settings.tracking_delay_s,
-                                              settings.passivity_stiffness, settings.tracking_duration_s)))
+                                              settings.tracking_stiffness, settings.tracking_duration_s)))
         keys.append(("tracking", passivity))
     jobs.append((_wave_drift, (name, scenario, settings.drift_delay_s, settings.drift_duration_s)))
     keys.append(("drift",))
@@ -310,7 +313,8 @@ def _assemble(device_name, settings, master, model, analytic, keys, results, out
                      "position_force_boundary_check": boundary},
         "passivity": {"stiffness_N_per_m": settings.passivity_stiffness, "delay_ms": 1e3 * settings.passivity_delay_s,
                       **passivity_runs,
-                      "tracking": {"delay_ms": 1e3 * settings.tracking_delay_s, **tracking}},
+                      "tracking": {"delay_ms": 1e3 * settings.tracking_delay_s,
+                                   "stiffness_N_per_m": settings.tracking_stiffness, **tracking}},
         "wave_drift": drift,
     }
     if out_dir is not None:
