@@ -7,23 +7,10 @@ import pytest
 from hapticsim.hardware.link import protocol
 from hapticsim.hardware.link.pacing import DeadlineClock, timing_summary
 from hapticsim.hardware.link.udp_driver import UdpDriver
+from tests.fake_clock import FakeTime
 
 H = 1e-3
 WRAP = protocol.SEQUENCE_MODULUS
-
-
-class FakeTime:
-    """A clock that moves only when slept on, or by a microsecond per reading (a spin ends)."""
-
-    def __init__(self):
-        self.t = 100.0
-
-    def clock(self):
-        self.t += 1e-6
-        return self.t
-
-    def sleep(self, seconds):
-        self.t += seconds
 
 
 def test_a_loop_that_wakes_late_runs_the_newest_tick_and_skips_the_ones_between():

@@ -5,23 +5,10 @@ import pytest
 
 from hapticsim.diagrams.realtime.haply.service import resync_after_stall
 from hapticsim.hardware.link.pacing import DeadlineClock, timing_summary
+from tests.fake_clock import FakeTime
 
 H = 1e-3
 STEP_S = 0.9e-3  # a step that takes most of the period, as the whole closed loop did on a slow moment
-
-
-class FakeTime:
-    """A clock that moves when slept on, when a step runs, or by a microsecond per reading."""
-
-    def __init__(self):
-        self.t = 100.0
-
-    def clock(self):
-        self.t += 1e-6
-        return self.t
-
-    def sleep(self, seconds):
-        self.t += seconds
 
 
 def _run(stall_s: float, ticks: int = 60, resync=True):
