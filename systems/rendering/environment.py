@@ -4,23 +4,7 @@ import math
 
 from pydrake.systems.framework import LeafSystem
 
-
-def finite_vector(name: str, values, size: int = 3) -> list[float]:
-    """values as a list of `size` finite floats; ValueError naming `name` otherwise."""
-    try:
-        vector = [float(v) for v in values]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {size} numbers (got {values!r})") from None
-    if len(vector) != size or not all(math.isfinite(v) for v in vector):
-        raise ValueError(f"{name} must be {size} finite numbers (got {values!r})")
-    return vector
-
-
-def non_negative(name: str, value) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0 (got {value})")
-    return value
+from hapticsim.systems.validation import finite_vector
 
 
 def unit_vector(name: str, values) -> list[float]:

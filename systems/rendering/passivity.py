@@ -5,6 +5,13 @@ import math
 from pydrake.systems.framework import LeafSystem
 
 
+def observe(energy, last_force, displacement) -> float:
+    """Hannaford and Ryu's observer, one period: the energy absorbed so far (J) after the held force
+    last_force (3, N) did its work over the handle's displacement (3, m), energy - last_force . displacement."""
+    return energy - (last_force[0] * displacement[0] + last_force[1] * displacement[1]
+                     + last_force[2] * displacement[2])
+
+
 def passivity_step(energy, last_force, displacement, force, period, max_damping):
     """One period of the observer and controller: (force out (3, N), energy observed (J), damping alpha (N*s/m)).
 
@@ -16,8 +23,7 @@ def passivity_step(energy, last_force, displacement, force, period, max_damping)
     adds the damper alpha = -energy / (T |v|^2) (v = displacement / T, alpha at most max_damping) to this
     period's force, F - alpha v, and the next period's observation counts what it dissipated.
     """
-    observed = energy - (last_force[0] * displacement[0] + last_force[1] * displacement[1]
-                         + last_force[2] * displacement[2])
+    observed = observe(energy, last_force, displacement)
     v = [d / period for d in displacement]
     vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
     if observed >= 0.0 or vv == 0.0:

@@ -4,7 +4,8 @@ import math
 
 from pydrake.systems.framework import BasicVector
 
-from hapticsim.systems.rendering.environment import VirtualEnvironment, finite_vector, non_negative
+from hapticsim.systems.rendering.environment import VirtualEnvironment
+from hapticsim.systems.validation import finite_vector, non_negative
 
 
 def _on_surface(c, R, x):

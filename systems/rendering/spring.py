@@ -1,6 +1,7 @@
 """A spring (with a damper) from the handle to a fixed point, and a viscous field."""
 
-from hapticsim.systems.rendering.environment import VirtualEnvironment, finite_vector, non_negative
+from hapticsim.systems.rendering.environment import VirtualEnvironment
+from hapticsim.systems.validation import finite_vector, non_negative
 
 
 class VirtualSpring(VirtualEnvironment):

@@ -1,6 +1,7 @@
 """A one-sided virtual wall: a plane with a spring and a damper on the side it is solid."""
 
-from hapticsim.systems.rendering.environment import VirtualEnvironment, finite_vector, non_negative, unit_vector
+from hapticsim.systems.rendering.environment import VirtualEnvironment, unit_vector
+from hapticsim.systems.validation import finite_vector, non_negative
 
 
 class VirtualWall(VirtualEnvironment):

@@ -5,26 +5,21 @@ Every signal crosses the channel as a displacement from where that end started (
 that both ends start at rest and the channel's first values (zeros) are right.
 """
 
-import math
-
 from pydrake.systems.framework import LeafSystem
+
+from hapticsim.systems.validation import finite_vector, non_negative
 
 POSITION_POSITION = "position-position"
 POSITION_FORCE = "position-force"
 DIRECT_ARCHITECTURES = (POSITION_POSITION, POSITION_FORCE)
 
 
-def finite_non_negative(name, value) -> float:
-    if not (math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0 (got {value})")
-    return float(value)
-
-
-def finite_vector(name, values) -> list[float]:
-    values = [float(v) for v in values]
-    if len(values) != 3 or not all(math.isfinite(v) for v in values):
-        raise ValueError(f"{name} needs 3 finite values (got {values})")
-    return values
+def is_force_reflection(architecture) -> bool:
+    """Whether a direct architecture reflects the tool's force (position-force) rather than coupling
+    positions; ValueError for a name that is neither."""
+    if architecture not in DIRECT_ARCHITECTURES:
+        raise ValueError(f"architecture must be one of {', '.join(DIRECT_ARCHITECTURES)} (got {architecture!r})")
+    return architecture == POSITION_FORCE
 
 
 def slave_pd(kp, kd, target, target_velocity, position, velocity) -> list[float]:
@@ -62,12 +57,10 @@ class DirectMaster(LeafSystem):
 
     def __init__(self, architecture, origin, kp=0.0, kd=0.0, force_scale=1.0):
         super().__init__()
-        if architecture not in DIRECT_ARCHITECTURES:
-            raise ValueError(f"architecture must be one of {', '.join(DIRECT_ARCHITECTURES)} (got {architecture!r})")
-        self._force_reflection = architecture == POSITION_FORCE
+        self._force_reflection = is_force_reflection(architecture)
         self._origin = finite_vector("origin", origin)
-        self._kp, self._kd = finite_non_negative("kp", kp), finite_non_negative("kd", kd)
-        self._scale = finite_non_negative("force_scale", force_scale)
+        self._kp, self._kd = non_negative("kp", kp), non_negative("kd", kd)
+        self._scale = non_negative("force_scale", force_scale)
         self._p = self.DeclareVectorInputPort("handle_position", 3)
         self._v = self.DeclareVectorInputPort("handle_velocity", 3)
         self._remote = self.DeclareVectorInputPort("from_slave", 6)
@@ -125,13 +118,11 @@ class DirectSlave(LeafSystem):
 
     def __init__(self, architecture, origin, kp, kd, gravity_force, force_scale=1.0):
         super().__init__()
-        if architecture not in DIRECT_ARCHITECTURES:
-            raise ValueError(f"architecture must be one of {', '.join(DIRECT_ARCHITECTURES)} (got {architecture!r})")
-        self._force_reflection = architecture == POSITION_FORCE
+        self._force_reflection = is_force_reflection(architecture)
         self._origin = finite_vector("origin", origin)
-        self._kp, self._kd = finite_non_negative("kp", kp), finite_non_negative("kd", kd)
+        self._kp, self._kd = non_negative("kp", kp), non_negative("kd", kd)
         self._gravity = finite_vector("gravity_force", gravity_force)
-        self._scale = finite_non_negative("force_scale", force_scale)
+        self._scale = non_negative("force_scale", force_scale)
         self._state = self.DeclareVectorInputPort("robot_state", 6)
         self._tool = self.DeclareVectorInputPort("tool_force", 3)
         self._command = self.DeclareVectorInputPort("from_master", 6)

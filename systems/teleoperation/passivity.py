@@ -28,7 +28,7 @@ magnitude): the operator feels the remote side less until motion into the force 
 
 import math
 
-from hapticsim.systems.rendering.passivity import PassivityController
+from hapticsim.systems.rendering.passivity import PassivityController, observe
 
 
 def energy_bounded_step(energy, last_force, displacement, force, reserve, quantum):
@@ -42,8 +42,7 @@ def energy_bounded_step(energy, last_force, displacement, force, reserve, quantu
     is already within it: the next period's observed energy is then at least min(observed, -reserve) (module
     docstring).
     """
-    observed = energy - (last_force[0] * displacement[0] + last_force[1] * displacement[1]
-                         + last_force[2] * displacement[2])
+    observed = observe(energy, last_force, displacement)
     worst = (force[0] * displacement[0] + force[1] * displacement[1] + force[2] * displacement[2]
              + math.sqrt(force[0] * force[0] + force[1] * force[1] + force[2] * force[2]) * quantum)
     budget = max(observed + reserve, 0.0)

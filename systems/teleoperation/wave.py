@@ -17,13 +17,7 @@ import math
 
 from pydrake.systems.framework import LeafSystem
 
-from hapticsim.systems.teleoperation.bilateral import finite_non_negative, finite_vector
-
-
-def _positive(name, value) -> float:
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0 (got {value})")
-    return float(value)
+from hapticsim.systems.validation import finite_vector, non_negative, positive
 
 
 class WaveMaster(LeafSystem):
@@ -51,7 +45,7 @@ class WaveMaster(LeafSystem):
 
     def __init__(self, impedance):
         super().__init__()
-        self._b = _positive("impedance", impedance)
+        self._b = positive("impedance", impedance)
         self._root = math.sqrt(2.0 * self._b)
         self.DeclareVectorInputPort("handle_position", 3)
         self._v = self.DeclareVectorInputPort("handle_velocity", 3)
@@ -104,12 +98,12 @@ class WaveSlave(LeafSystem):
 
     def __init__(self, impedance, origin, kp, kd, gravity_force, period):
         super().__init__()
-        self._b = _positive("impedance", impedance)
+        self._b = positive("impedance", impedance)
         self._root = math.sqrt(2.0 * self._b)
         self._origin = finite_vector("origin", origin)
-        self._kp, self._kd = finite_non_negative("kp", kp), finite_non_negative("kd", kd)
+        self._kp, self._kd = non_negative("kp", kp), non_negative("kd", kd)
         self._gravity = finite_vector("gravity_force", gravity_force)
-        self._period = _positive("period", period)
+        self._period = positive("period", period)
         self._state = self.DeclareVectorInputPort("robot_state", 6)
         self.DeclareVectorInputPort("tool_force", 3)
         self._u = self.DeclareVectorInputPort("from_master", 6)
