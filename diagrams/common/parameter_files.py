@@ -10,6 +10,8 @@ here, by resolve_parameter_path; a file of the same name in the working director
 `./paper-fit`.
 """
 
+import copy
+import functools
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -65,18 +67,31 @@ def load_parameters(schema, defaults_text: str, path: str | Path | None = None,
     A missing, empty or malformed file, an unknown key, a value of the wrong kind, or another device's
     parameter file is an InputFileError naming the file (and the key and its line).
     """
-    defaults = yaml_load_typed(schema=schema, data=defaults_text, allow_schema_with_no_yaml=False)
     if path is None or path == "":
-        return defaults.validate("default parameters")
+        return copy.deepcopy(_validated(schema, defaults_text, None, "default parameters"))
     path = resolve_parameter_path(path, named)
     text, node = read_yaml_mapping(path, "parameter file")
     _refuse_another_devices_file(node, schema, path)
     check_against_schema(node, schema, path)
     try:
-        params = yaml_load_typed(schema=schema, data=text, defaults=defaults)
+        params = _loaded(schema, defaults_text, text)
     except Exception as error:  # The yaml loader raises several types; all mean a malformed file.
         raise InputFileError(f"{path}: {first_line(error)}") from None
-    return params.validate(str(path))
+    return copy.deepcopy(params).validate(str(path))
+
+
+# The typed loads cached by their texts (the schema, the defaults' text and the file's): a study loads the same
+# parameters hundreds of times, a file's text is read again each time (so an edited file is loaded anew), and the
+# callers get copies (they may change what they are given).
+@functools.lru_cache(maxsize=32)
+def _loaded(schema, defaults_text: str, text: str | None):
+    defaults = yaml_load_typed(schema=schema, data=defaults_text, allow_schema_with_no_yaml=False)
+    return defaults if text is None else yaml_load_typed(schema=schema, data=text, defaults=copy.deepcopy(defaults))
+
+
+@functools.lru_cache(maxsize=32)
+def _validated(schema, defaults_text: str, text: str | None, source: str):
+    return copy.deepcopy(_loaded(schema, defaults_text, text)).validate(source)
 
 
 def _refuse_another_devices_file(node, schema, path: Path) -> None:

@@ -4,6 +4,7 @@ Nothing here loads pydrake or the models, so that the command line lists the bui
 a name that is none of them, and no file either, at once; scenario.py loads them typed.
 """
 
+import functools
 import re
 import textwrap
 from importlib import resources
@@ -17,8 +18,14 @@ def builtin_scenarios_text() -> str:
 
 
 def builtin_scenario_names() -> list[str]:
-    # compose() reads the structure without constructing the tagged values.
-    return [key.value for key, _ in yaml.compose(builtin_scenarios_text()).value]
+    return list(_names_in(builtin_scenarios_text()))
+
+
+@functools.lru_cache(maxsize=4)
+def _names_in(text: str) -> tuple[str, ...]:
+    # compose() reads the structure without constructing the tagged values. Cached by the text (a studies'
+    # run checks a scenario's name dozens of times; the file does not change while the process runs).
+    return tuple(key.value for key, _ in yaml.compose(text).value)
 
 
 def _builtin_blocks() -> dict[str, list[str]]:

@@ -7,6 +7,8 @@ diagrams/test_beds/) and the virtual environment (`!Wall`, `!Spring`, `!Sphere`,
 diagrams/rendering/environment.py). Unknown keys are refused.
 """
 
+import copy
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -98,8 +100,8 @@ class Scenario:
 def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
     """(name, scenario) for a built-in name or a YAML file; validated."""
     if check_scenario_argument(name_or_path):
-        scenario = yaml_load_typed(schema=Scenario, data=builtin_scenarios_text(), child_name=name_or_path)
-        return name_or_path, scenario.validate(name_or_path)
+        # A copy of the one loaded for this text: the caller may change what it is given.
+        return name_or_path, copy.deepcopy(_builtin_scenario(builtin_scenarios_text(), name_or_path))
     path = Path(name_or_path)
     text, node = read_yaml_mapping(path, "scenario file")
     check_against_schema(node, Scenario, path)
@@ -108,6 +110,13 @@ def load_scenario(name_or_path: str) -> tuple[str, Scenario]:
     except Exception as error:  # the loader raises several types; all mean a malformed file
         raise InputFileError(f"{path}: {first_line(error)}") from None
     return path.stem, scenario.validate(str(path))
+
+
+@functools.lru_cache(maxsize=64)
+def _builtin_scenario(text: str, name: str) -> Scenario:
+    """The built-in scenario name of builtin_scenarios.yaml's text, validated; cached by the text, since the
+    whole file is parsed for each scenario (some 25 ms) and a study loads its scenarios dozens of times."""
+    return yaml_load_typed(schema=Scenario, data=text, child_name=name).validate(name)
 
 
 __all__ = ["Scenario", "load_scenario", "builtin_scenario_names", "builtin_scenarios_text",
