@@ -54,8 +54,11 @@ class HandleForceSensor(LeafSystem):
     @staticmethod
     def _point(poses, velocities, body, p_B):
         X_WB, V_WB = poses[body], velocities[body]
-        p_B_W = X_WB.rotation().multiply(p_B)
-        return X_WB.translation() + p_B_W, V_WB.translational() + np.cross(V_WB.rotational(), p_B_W)
+        r = X_WB.rotation().multiply(p_B)
+        w = V_WB.rotational()
+        # w x r written out: np.cross costs some 25 us on 3-vectors, at every plant step (the same products).
+        w_x_r = np.array([w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]])
+        return X_WB.translation() + r, V_WB.translational() + w_x_r
 
     def _calc(self, context, output):
         poses, velocities = self._poses.Eval(context), self._velocities.Eval(context)
