@@ -97,6 +97,12 @@ class DeviceSetup(ABC):
     def configuration_at(self, handle_position) -> np.ndarray | None:
         """Inverse kinematics: the configuration with the handle at handle_position (m); None out of reach."""
 
+    def reaches(self, handle_positions) -> np.ndarray:
+        """bool (N,): which of the handle positions (N, 3) m configuration_at reaches. A device with a batch
+        inverse kinematics answers for all of them at once (a workspace search asks for thousands)."""
+        return np.array([self.configuration_at(p) is not None for p in np.asarray(handle_positions, dtype=float)],
+                        dtype=bool)
+
     @abstractmethod
     def motor_angles_at(self, configuration) -> np.ndarray:
         """The motor angles (rad) at a configuration."""

@@ -104,6 +104,9 @@ class DeltaSetup(DeviceSetup):
             return None
         return np.asarray(handle_position, dtype=float)
 
+    def reaches(self, handle_positions) -> np.ndarray:
+        return kinematics.inverse_kinematics_batch(self.params, handle_positions)[1]
+
     def motor_angles_at(self, configuration) -> np.ndarray:
         return kinematics.inverse_kinematics(self.params, configuration)[:, :2].ravel()
 

@@ -105,6 +105,9 @@ class FiveLinkSetup(DeviceSetup):
         theta, ok = five_link_inverse_kinematics_batch(self.params, np.asarray(handle_position, dtype=float)[None])
         return theta[0] if ok[0] else None
 
+    def reaches(self, handle_positions) -> np.ndarray:
+        return five_link_inverse_kinematics_batch(self.params, np.asarray(handle_positions, dtype=float))[1]
+
     def motor_angles_at(self, configuration) -> np.ndarray:
         return configuration
 

@@ -68,7 +68,7 @@ def _radius_about(setup, centre, high: float, directions, steps: int) -> float:
     low = 0.0
     for _ in range(steps):
         radius = 0.5 * (low + high)
-        if all(setup.configuration_at(centre + radius * u) is not None for u in directions):
+        if setup.reaches(centre + radius * directions).all():
             low = radius
         else:
             high = radius
@@ -90,7 +90,7 @@ def workspace_ball(device_name: str, *, spacing: float = 0.03, half_width: float
     origin = setup.initial_handle_position
     axis = np.arange(-half_width, half_width + 0.5 * spacing, spacing)
     grid = origin + np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), axis=-1)
-    reach = np.array([setup.configuration_at(p) is not None for p in grid.reshape(-1, 3)])
+    reach = setup.reaches(grid.reshape(-1, 3))
     reach = np.pad(reach.reshape(grid.shape[:3]), 1, constant_values=False)
     clearance = ndimage.distance_transform_edt(reach)[1:-1, 1:-1, 1:-1] * spacing  # m to an unreachable point
     if not clearance.any():
