@@ -83,7 +83,7 @@ class HandlePositionController(LeafSystem):
         self._kp, self._ki, self._kd = float(kp), float(ki), float(kd)
         self._move_time = float(move_time)
         # Exact discretization of a first-order low-pass at the period.
-        self._alpha = 1.0 - np.exp(-2 * np.pi * velocity_cutoff_hz * self._h)
+        self._alpha = float(1.0 - np.exp(-2 * np.pi * velocity_cutoff_hz * self._h))
         self._max_integral = float(max_integral_force) / self._ki if self._ki > 0 else 0.0
         self._theta = self.DeclareVectorInputPort("joint_angle", self._n)
         self._state = self.DeclareDiscreteState(9)
@@ -102,23 +102,41 @@ class HandlePositionController(LeafSystem):
         context.SetDiscreteState(self._state, np.concatenate([np.zeros(3), start, np.zeros(3)]))
 
     def _errors(self, context):
+        """(p, p_ref - p, v_ref - v, state) at the context, p and the errors as floats, state as numpy's.
+
+        In scalar math (the same operations, one component at a time, as minimum_jerk's and numpy's on the
+        3-vectors): this runs three times a control period."""
         theta = self._theta.Eval(context)
-        points = context.get_numeric_parameter(self._points).value()
-        p_ref, v_ref = minimum_jerk(points[:3], points[3:], self._move_time, context.get_time())
+        sx, sy, sz, tx, ty, tz = context.get_numeric_parameter(self._points).value().tolist()
         state = context.get_discrete_state(self._state).value()
+        integral_x, integral_y, integral_z, last_x, last_y, last_z, vx, vy, vz = state.tolist()
+        t = context.get_time()
+        if t >= self._move_time:
+            (rx, ry, rz), (wx, wy, wz) = (tx, ty, tz), (0.0, 0.0, 0.0)
+        else:
+            s = max(t, 0.0) / self._move_time
+            shape = s**3 * (10 - 15 * s + 6 * s**2)
+            rate = 30 * s**2 * (1 - s) ** 2 / self._move_time
+            dx, dy, dz = tx - sx, ty - sy, tz - sz
+            (rx, ry, rz), (wx, wy, wz) = (sx + shape * dx, sy + shape * dy, sz + shape * dz), \
+                (rate * dx, rate * dy, rate * dz)
         p = self._position_of(theta)
-        return theta, p, p_ref - p, v_ref - state[6:], state
+        px, py, pz = p.tolist() if isinstance(p, np.ndarray) else (float(x) for x in p)
+        return (px, py, pz), (rx - px, ry - py, rz - pz), (wx - vx, wy - vy, wz - vz), \
+            (integral_x, integral_y, integral_z, last_x, last_y, last_z, vx, vy, vz)
 
     def _calc_force(self, context, output):
-        _, _, error, velocity_error, state = self._errors(context)
-        output.SetFromVector(self._kp * error + self._ki * state[:3] + self._kd * velocity_error)
+        _, error, velocity_error, state = self._errors(context)
+        kp, ki, kd = self._kp, self._ki, self._kd
+        output.SetFromVector([kp * e + ki * i + kd * v for e, i, v in zip(error, state[:3], velocity_error)])
 
     def _calc_torque(self, context, output):
         theta = self._theta.Eval(context)
         output.SetFromVector(self._force_to_torque(theta) @ self._force_port.Eval(context))
 
     def _update(self, context, discrete_state):
-        _, p, error, _, state = self._errors(context)
-        integral = np.clip(state[:3] + self._h * error, -self._max_integral, self._max_integral)
-        velocity = state[6:] + self._alpha * ((p - state[3:6]) / self._h - state[6:])
-        discrete_state.get_mutable_vector(self._state).SetFromVector(np.concatenate([integral, p, velocity]))
+        p, error, _, state = self._errors(context)
+        h, bound, alpha = self._h, self._max_integral, self._alpha
+        integral = [min(max(i + h * e, -bound), bound) for i, e in zip(state[:3], error)]
+        velocity = [v + alpha * ((x - last) / h - v) for x, last, v in zip(p, state[3:6], state[6:])]
+        discrete_state.get_mutable_vector(self._state).SetFromVector(integral + list(p) + velocity)
