@@ -120,3 +120,29 @@ class GridInterpolator:
         if total <= 1e-12:
             return self.lookup(p).value
         return (wk @ self._values[flat]) / total
+
+    def values_at(self, points) -> list:
+        """[self(p) for p in points], the points (N, 3) m of the grid's box computed together: the same
+        operations as __call__'s, on columns (its weights' sum in numpy's order for eight terms, each point's
+        weighted sum by matmul of its own 8 weights and 8 rows), the others one at a time through __call__."""
+        P = np.asarray(points, dtype=float).reshape(-1, 3)
+        results: list = [None] * len(P)
+        s = (P - self.origin) / self.spacing
+        inside = np.all((P >= self.origin) & (P <= self._upper), axis=1)
+        if inside.any():
+            index = np.minimum(s[inside].astype(int), self.shape - 2)
+            t = s[inside] - index
+            u = 1.0 - t
+            (tx, ty, tz), (ux, uy, uz) = t.T, u.T
+            w0 = np.column_stack([ux * uy * uz, ux * uy * tz, ux * ty * uz, ux * ty * tz,
+                                  tx * uy * uz, tx * uy * tz, tx * ty * uz, tx * ty * tz])
+            flat = self._corner_offsets + (index @ self._strides)[:, None]
+            wk = w0 * self._valid[flat]
+            total = ((wk[:, 0] + wk[:, 1]) + (wk[:, 2] + wk[:, 3])) + ((wk[:, 4] + wk[:, 5]) + (wk[:, 6] + wk[:, 7]))
+            with np.errstate(divide="ignore", invalid="ignore"):  # rows without weight: __call__'s fallback
+                values = (wk[:, None, :] @ self._values[flat])[:, 0, :] / total[:, None]
+            for row, point, weight_sum, value in zip(np.flatnonzero(inside), P[inside], total, values):
+                results[row] = value if weight_sum > 1e-12 else self(point)
+        for row in np.flatnonzero(~inside):
+            results[row] = self(P[row])
+        return results

@@ -11,6 +11,8 @@ The study runs on any device; a device enters only through its Device: its model
 and its default spacings (Device.grid_study_spacings_m).
 """
 
+import math
+
 import numpy as np
 
 from hapticsim.diagrams.common.figures import pyplot, save_png
@@ -55,7 +57,9 @@ def max_interpolation_deviation(params, spacing: float, *, device: str | Device 
     points = grid.origin_m + spacing * (corners + offsets)
     true_force, ok = setup.holding_forces(points)
     interpolator = GridInterpolator(grid.origin_m, spacing, grid.forces_N, grid.valid)
-    deviations = np.array([np.linalg.norm(interpolator(p) - f) for p, f in zip(points[ok], true_force[ok])])
+    interpolated = np.array(interpolator.values_at(points[ok])).reshape(true_force[ok].shape)
+    # |value - f| as np.linalg.norm computes it for a vector (the square root of its dot with itself).
+    deviations = np.array([math.sqrt(d.dot(d)) for d in interpolated - true_force[ok]])
     return {"spacing_m": spacing, "max_deviation_N": float(deviations.max()) if deviations.size else None,
             "vertices": grid.valid_count, "samples": int(ok.sum()), "cubes": int(len(cubes))}
 

@@ -101,3 +101,23 @@ def test_the_fast_path_gives_the_general_lookups_values():
     points = np.vstack([random_points(rng, 300), ORIGIN - 0.01, ORIGIN + 1.0])
     for p in points:
         np.testing.assert_allclose(grid(p), grid.lookup(p).value, atol=1e-12)
+
+
+@pytest.mark.parametrize("policy", ["clamp", "none"])
+def test_many_points_at_once_give_each_points_value_bit_for_bit(policy):
+    rng = np.random.default_rng(4)
+    values = rng.normal(size=SHAPE + (3,))
+    valid = rng.uniform(size=SHAPE) > 0.4  # some cells without a weighted valid corner
+    grid = GridInterpolator(ORIGIN, SPACING, values, valid, policy=policy)
+    upper = ORIGIN + SPACING * (np.array(SHAPE) - 1)
+    points = np.vstack([random_points(rng, 500), vertices().reshape(-1, 3), upper,
+                        rng.uniform(ORIGIN - 0.03, upper + 0.03, (200, 3))])  # on the faces, and outside
+    together = grid.values_at(points)
+    assert len(together) == len(points)
+    for point, value in zip(points, together):
+        alone = grid(point)
+        assert (value is None) == (alone is None)
+        if alone is not None:
+            assert np.array_equal(value, alone)
+    if policy == "none":
+        assert any(value is None for value in together)
