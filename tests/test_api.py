@@ -136,6 +136,7 @@ def delta():
     return device, device.load_parameters()
 
 
+@pytest.mark.slow
 def test_evaluate_five_link_reports_the_indices_and_their_figures(tmp_path):
     settings = hapticsim.studies.FiveLinkEvaluationSettings(
         workspace_samples=2_000, force_samples=200, sweep_levels=2, bandwidth_frequencies_hz=[10, 70],
@@ -221,6 +222,7 @@ def test_gravity_compensation_settings_quick_is_shorter():
     assert quick.manipulation_s < full.manipulation_s
 
 
+@pytest.mark.slow
 def test_combined_grid_is_calibrated_into_out_and_reused(compensation):
     out, settings, grid, _, _ = compensation
     assert grid.parent == out and grid.suffix == ".npz" and grid.exists()
@@ -233,6 +235,7 @@ def test_combined_grid_is_calibrated_into_out_and_reused(compensation):
             np.testing.assert_array_equal(again[key], written[key])
 
 
+@pytest.mark.slow
 def test_manipulation_compensation_reduces_the_hands_force(compensation):
     moved = compensation[3]
     cases = moved["cases"]

@@ -21,6 +21,7 @@ def short_calibration(tmp_path_factory):
     return path, result
 
 
+@pytest.mark.slow
 def test_calibrating_with_short_times_warns_in_one_line(short_calibration):
     _, result = short_calibration
     warnings = [line for line in result.stderr.splitlines() if line.startswith(WARNING)]

@@ -15,6 +15,7 @@ SHORT = ("calibrate", "delta", "--method", "procedure", "--spacing", "0.12", "--
 
 @pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
                     reason="distributed is not installed (pip install '.[cluster]' or '.[test]')")
+@pytest.mark.slow
 def test_a_procedure_calibration_on_a_local_dask_cluster_equals_the_serial_one(tmp_path):
     serial = run_cli(*SHORT, "--out", tmp_path / "serial.npz")
     assert serial.returncode == 0, serial.stderr

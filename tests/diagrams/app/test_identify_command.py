@@ -91,6 +91,7 @@ def as_built_grid(tmp_path_factory):
     return drawing, as_built, grid
 
 
+@pytest.mark.slow
 def test_identify_recovers_the_device_as_built_from_a_grid_its_drawing_calibrated(as_built_grid):
     """The base parameters of the device as built, not of the drawing the grid is recorded against.
 

@@ -29,6 +29,7 @@ def report_dir(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
     page = (report_dir / "index.html").read_text()
     for paper_figure in ("60 x 30 x 80 cm", "14 N", "5-6 N", "70 Hz", "0.007 N", "1.5 N -&gt; 1.0 N", "0.8 N -&gt; 0.4 N",
@@ -41,6 +42,7 @@ def test_report_page_has_the_comparison_table_and_every_figure(report_dir):
         assert (report_dir / name).read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 @needs_chromium
 def test_every_image_on_the_report_page_loads_in_headless_chromium(report_dir, tmp_path):
     """The page opened from its directory, as a user opens it: every <img> loaded (decoded, with a width), no
@@ -53,12 +55,14 @@ def test_every_image_on_the_report_page_loads_in_headless_chromium(report_dir, t
     assert image_check(broken, tmp_path / "profile")["broken"] == ["missing.png"]
 
 
+@pytest.mark.slow
 def test_no_report_figure_is_cut_off_at_its_edge(report_dir):
     figures = sorted(report_dir.rglob("*.png"))
     assert len(figures) >= 13
     assert [path.name for path in figures if ink_on_border(path)] == []
 
 
+@pytest.mark.slow
 def test_report_says_which_configuration_each_force_sweep_panel_shows(report_dir):
     details = json.loads((report_dir / "report.json").read_text())["evaluation"]["details"]
     sweeps = details["force_sweep"]
@@ -71,6 +75,7 @@ def test_report_says_which_configuration_each_force_sweep_panel_shows(report_dir
     assert "not the table&#x27;s best point or maximum manipulability" in page
 
 
+@pytest.mark.slow
 def test_a_quick_report_says_so_at_its_top_and_in_its_json(report_dir):
     page = (report_dir / "index.html").read_text()
     banner = page.find('class="quick"')
@@ -89,6 +94,7 @@ def test_only_a_quick_report_page_has_the_banner():
     assert 'class="quick"' not in render_html(sections) and "--quick" not in render_html(sections)
 
 
+@pytest.mark.slow
 def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
     data = json.loads((report_dir / "report.json").read_text())
     evaluation, parasitic = data["evaluation"], data["parasitic_force"]
@@ -110,6 +116,7 @@ def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
     assert len(parasitic["cutoff_sweep"]["cutoff_Hz"]) == len(parasitic["cutoff_sweep"]["ringing_N"])
 
 
+@pytest.mark.slow
 def test_report_json_holds_the_calibration_based_compensation(report_dir):
     data = json.loads((report_dir / "report.json").read_text())
     for device in ("delta", "five-link"):
@@ -137,6 +144,7 @@ def test_delta_experiment_input_errors_are_one_line(tmp_path):
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_evaluate_json_has_exactly_the_documented_keys(tmp_path):
     path = tmp_path / "e.json"
     hapticsim("evaluate", "five-link", "--quick", "--out", str(tmp_path), "--json", str(path))
@@ -153,6 +161,7 @@ def test_bad_parameter_file_stops_evaluate_with_one_line(tmp_path):
     assert result.returncode == 2 and "M_A" in result.stderr and "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_report_identifies_the_device_from_a_calibration_by_its_drawing(report_dir):
     """The built-in device calibrated by a calibrator that knows only its drawing (DRAWING_ERRORS): the identified
     base parameters are the device's, within the joint friction's band of held-out error (0.01 N*m Coulomb per
@@ -171,6 +180,7 @@ def test_report_identifies_the_device_from_a_calibration_by_its_drawing(report_d
     assert len(wrong) == 2
 
 
+@pytest.mark.slow
 def test_report_sets_the_paper_fit_column_beside_its_own(report_dir):
     """The papers' tables gain a paper-fit column (the same figures with --params paper-fit, quick settings);
     the figures the fit cannot reach are said why on the page, and report.json holds the column's results."""
@@ -203,6 +213,7 @@ def test_a_bandwidth_beyond_the_measured_frequencies_reads_as_above_the_highest(
     assert _bandwidths(evaluation) == "x > 150 Hz, y 69.9 Hz, z > 150 Hz"
 
 
+@pytest.mark.slow
 def test_report_json_holds_the_teleoperation_checks(report_dir):
     """The teleoperation section: position-force's analytic boundary shrinks as the wall stiffens; past it the
     passivity controller keeps the loop stable; the wave channel's energy is never negative at 200 ms."""

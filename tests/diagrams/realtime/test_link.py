@@ -141,6 +141,7 @@ def test_the_runner_killed_leaves_the_device_at_zero_current_within_the_watchdog
     assert summary["currents_at_end_A"] == [0.0, 0.0, 0.0]
 
 
+@pytest.mark.slow
 def test_ctrl_c_ends_the_runner_with_its_log_and_the_device_disabled(tmp_path):
     emulator = EmulatorProcess(tmp_path)
     runner = None

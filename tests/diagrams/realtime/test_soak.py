@@ -12,6 +12,7 @@ def _soak(stall_ms):
     return soak(SoakSettings("five-link", runs=1, duration=2.0, stall_ms=stall_ms, stall_every_s=0.6, probe_s=0.0))
 
 
+@pytest.mark.slow
 def test_stalls_shorter_than_the_watchdog_are_ridden_through_by_skipping_the_missed_periods():
     summary = _soak(10.0)
     run = summary["per_run"][0]
@@ -25,6 +26,7 @@ def test_stalls_shorter_than_the_watchdog_are_ridden_through_by_skipping_the_mis
     assert run["device_cause"] == "NONE" and run["currents_zero"]
 
 
+@pytest.mark.slow
 def test_a_stall_longer_than_the_watchdog_stops_the_run_at_the_device_then_the_host():
     summary = _soak(80.0)
     run = summary["per_run"][0]

@@ -25,6 +25,7 @@ def run(name, *overrides, duration=None):
     ],
     ids=["gravity", "dynamics", "dynamics+coulomb"],
 )
+@pytest.mark.slow
 def test_compensated_device_holds_within_1mm_for_5s(compensation):
     log = run("five-link-hold", *compensation)
     assert log.time[-1] == pytest.approx(5.0)

@@ -91,6 +91,7 @@ def test_a_replay_draws_a_sphere_and_its_proxy_and_refuses_a_run_without_a_mecha
 
 
 
+@pytest.mark.slow
 @needs_chromium
 def test_a_replay_plays_in_headless_chromium(tmp_path):
     """The page loads without a script error, three.js draws into its canvas and the animation's controls are

@@ -129,6 +129,7 @@ def follows(log, hand):
     return gap, force, excursion
 
 
+@pytest.mark.slow
 def test_the_compensated_delta_platform_follows_the_hand():
     hand = OperatorHand()
     name, scenario = delta_held(hand, duration=2.0)

@@ -109,6 +109,7 @@ def _effective_displacement(setup, force, tau):
     return float(u @ mobility @ force) * tau**2 / 2
 
 
+@pytest.mark.slow
 def test_a_documented_client_an_isaac_like_client_and_bad_messages_against_the_five_link_device(tmp_path):
     service = Service(tmp_path, duration=40.0)
     try:
@@ -183,6 +184,7 @@ def test_a_documented_client_an_isaac_like_client_and_bad_messages_against_the_f
     assert not force[settled:].any()
 
 
+@pytest.mark.slow
 def test_a_floor_rendered_by_the_client_holds_a_push_at_the_penetration_it_predicts(tmp_path):
     """Hello Floor's law, force_z = max(0, (floor - z) K), with a downward push ramped in: at rest the floor
     carries the push, so the handle stops push / K below the floor (the gravity compensated)."""
@@ -212,6 +214,7 @@ def test_a_floor_rendered_by_the_client_holds_a_push_at_the_penetration_it_predi
     assert np.ptp(z[-len(z) // 4:]) < 0.5 * push / stiffness  # at rest, not ringing
 
 
+@pytest.mark.slow
 def test_the_delta_device_is_served_holds_its_handle_at_zero_force_and_runs_the_docs_example(tmp_path, capsys):
     service = Service(tmp_path, device="delta", duration=30.0)
     try:

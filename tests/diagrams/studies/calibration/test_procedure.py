@@ -42,6 +42,7 @@ def test_minimum_jerk_starts_and_ends_at_rest():
     np.testing.assert_allclose(vm, 1.875 * (target - start) / 2.0)  # the peak speed of a minimum-jerk move
 
 
+@pytest.mark.slow
 def test_delta_holding_torques_match_the_statics_within_friction():
     """Driven 20 mm down to a vertex and held, the device needs the torques of eq. (11), up to what its
     joint friction (0.01 N*m Coulomb per motor in delta-hold) and the DAC step leave."""
@@ -84,6 +85,7 @@ def uninterrupted(tmp_path_factory):
     return calibrate_by_procedure("delta", load_delta_parameters(), COARSE_M, out, settings=QUICK)
 
 
+@pytest.mark.slow
 def test_the_procedure_calibrates_every_candidate(uninterrupted):
     layout = model_layout("delta", load_delta_parameters(), COARSE_M)
     assert uninterrupted.done.all()
@@ -93,6 +95,7 @@ def test_the_procedure_calibrates_every_candidate(uninterrupted):
     assert np.abs(uninterrupted.forces_N[v] - layout.forces_N[v]).max() < 0.5
 
 
+@pytest.mark.slow
 def test_a_resumed_calibration_ends_identical_to_an_uninterrupted_one(tmp_path, uninterrupted):
     out = tmp_path / "resumed.npz"
     params = load_delta_parameters()
@@ -120,6 +123,7 @@ def test_resume_refuses_other_settings_and_other_devices(tmp_path):
         calibrate_by_procedure("five-link", load_five_link_parameters(), COARSE_M, out, settings=QUICK, resume=True)
 
 
+@pytest.mark.slow
 def test_a_calibration_of_another_simulated_device_resumes_only_on_that_device(tmp_path):
     """The grid is the calibrator's parameter set's (its fingerprint); the simulated device's fingerprint is
     in its settings, so that a resume on another simulated device, or on the calibrator's own, is refused."""
@@ -166,6 +170,7 @@ def test_bad_settings_are_refused(field, value):
         ProcedureSettings(**{field: value}).validate()
 
 
+@pytest.mark.slow
 def test_the_five_link_device_calibrates_by_procedure_too(tmp_path):
     params = load_five_link_parameters()
     grid = calibrate_by_procedure("five-link", params, 0.2, tmp_path / "five.npz", settings=QUICK)
@@ -197,6 +202,7 @@ class PicklingExecutor(Executor):
         return future
 
 
+@pytest.mark.slow
 def test_any_executor_can_run_the_calibration(tmp_path, uninterrupted):
     executor = PicklingExecutor()
     grid = calibrate_by_procedure("delta", load_delta_parameters(), COARSE_M, tmp_path / "g.npz", settings=QUICK,

@@ -39,6 +39,7 @@ def test_the_drawing_differs_from_the_device_by_its_errors_alone():
     assert {f for f in vars(device) if getattr(device, f) != getattr(drawing, f)} == set(DRAWING_ERRORS)
 
 
+@pytest.mark.slow
 def test_the_drawings_force_display_is_off_by_the_weight_it_does_not_know(tmp_path):
     """Clamped at home, 6 N along z, x and y: with the drawing's model the clamp's force deviates by the
     platform force of the masses the drawing does not know (the two models' holding forces, from their

@@ -172,6 +172,7 @@ def test_friction_compensation_lowers_the_tail(scenario, none_with_friction):
     assert compensated["tail_N"] < 0.5 * summarize(none_with_friction)["tail_N"]
 
 
+@pytest.mark.slow
 def test_run_parasitic_force_reduced_and_its_figures(tmp_path):
     lines, logs = [], {}
     result = pf.run_parasitic_force(cases=("none",), cutoffs_hz=(10.0,), duration=0.4, progress=lines.append,

@@ -86,6 +86,7 @@ def test_predicted_y_resolution_at_theta1_zero_is_motor_2s(model, five_link_para
     assert 0.005 < expected < 0.012  # 9.0 mN; the paper reports 7 mN
 
 
+@pytest.mark.slow
 def test_measured_resolution_equals_the_predicted_one_along_y(model, five_link_params, measured):
     predicted = predicted_resolution(model, five_link_params, THETA, "y", DAC_STEP)
     assert measured.resolution_N == pytest.approx(predicted, rel=0.05)

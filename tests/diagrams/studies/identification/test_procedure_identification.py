@@ -32,6 +32,7 @@ def procedure_grid(tmp_path_factory):
     return params, calibrate_by_procedure("delta", params, COARSE_M, out, settings=QUICK)
 
 
+@pytest.mark.slow
 def test_a_procedure_grid_is_identified_within_its_friction(procedure_grid):
     params, grid = procedure_grid
     device = get_device("delta")

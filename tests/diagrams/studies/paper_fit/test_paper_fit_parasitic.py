@@ -60,6 +60,7 @@ def test_the_device_file_is_the_arm_built_from_its_fitted_gripper_and_tube():
         assert getattr(fitted, key) == pytest.approx(value, rel=0.01), key
 
 
+@pytest.mark.slow
 def test_the_paper_fit_scenario_lands_the_four_fig_10_figures_within_15_percent():
     """At the experiment's own duration and settings, the three cases of Fig. 10; the default scenario with the
     same device misses them (so the test can fail, and does where the fitted settings are absent)."""

@@ -2,11 +2,14 @@
 friction estimate's fraction (step 2 of five_link.py, six simulated runs), from the shipped step-1 values. The
 other fits (the delta fit, five-link step 1 and the clamp) take minutes to tens of minutes and are not rerun."""
 
+import pytest
+
 from hapticsim.diagrams.devices import get_device
 from hapticsim.diagrams.studies.paper_fit import five_link
 from hapticsim.diagrams.studies.paper_fit.tags import scenario_fitted_values
 
 
+@pytest.mark.slow
 def test_rerunning_the_estimate_fit_from_the_shipped_values_gives_the_shipped_fraction():
     tags = scenario_fitted_values(five_link.FIT_SCENARIO)
     fitted = get_device("five-link").load_parameters("paper-fit")

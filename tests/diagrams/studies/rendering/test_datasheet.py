@@ -77,6 +77,7 @@ def test_the_workspace_ball_is_reached_everywhere_and_is_the_largest_about_its_c
     assert radius >= about_start
 
 
+@pytest.mark.slow
 def test_the_datasheets_stiffness_comes_from_real_wall_contacts(monkeypatch):
     """End to end, on two walls only: the five-link device pressed by the literature hand (3 N*s/m: Colgate and
     Brown's bound about 2 b / T = 6000 N/m) displays 1000 N/m stably and not 16 000 N/m."""

@@ -143,6 +143,7 @@ def test_the_bounds_are_named_for_the_damping_they_use():
     assert bounds["passivity_bound_device_N_per_m"] < 100.0 < 10000.0 < bounds["passivity_bound_device_and_hand_N_per_m"]
 
 
+@pytest.mark.slow
 def test_the_boundary_at_b_0_lies_within_20_percent_of_the_passivity_bound():
     """Viscous friction only, fine encoders, a 50 kHz current loop and an undamped grasp (no filter in the loop
     at B = 0): a wall at 0.8 times Colgate and Brown's bound 2 b / T is stable, one at 1.2 times it unstable."""
@@ -164,6 +165,7 @@ def test_z_width_command_needs_a_device_and_refuses_the_delta_options():
     assert result.returncode == 2 and "takes no device" in result.stderr
 
 
+@pytest.mark.slow
 def test_the_passivity_controller_steadies_a_wall_too_stiff_for_the_device():
     """The five-link device with its built-in friction, filters and encoders and the relaxed grasp (b = 5 N*s/m
     at the handle): a 16 000 N/m wall, over Colgate and Brown's bound of about 10 000 N/m, oscillates and grows;
@@ -190,6 +192,7 @@ def test_the_map_figure_is_drawn_whole(tmp_path):
     assert path.read_bytes()[:4] == b"\x89PNG" and not ink_on_border(path)
 
 
+@pytest.mark.slow
 def test_a_small_sweep_is_stable_below_the_passivity_bound_and_unstable_above_it(tmp_path):
     """`run_z_width` over two walls either side of Colgate and Brown's bound (five-link, built-in friction and
     filters, the relaxed grasp's 5 N*s/m: 2 b / T about 10 000 N/m) and one bisection between them: the soft wall

@@ -33,6 +33,7 @@ def boundary(five_link, master):
     return position_force_boundary(loop_model(scenario, master), 10000.0)["delay_s"]
 
 
+@pytest.mark.slow
 def test_position_force_is_stable_below_the_analytic_boundary_and_unstable_above(five_link, boundary):
     name, scenario = five_link
     assert 0.01 < boundary < 0.1
@@ -46,6 +47,7 @@ def test_position_force_is_stable_below_the_analytic_boundary_and_unstable_above
     assert below.signals["tool_force"][-1, 2] > 0.5
 
 
+@pytest.mark.slow
 def test_the_wave_channel_stores_energy_and_stays_stable_at_200_ms(five_link):
     name, scenario = five_link
     log = stability.stability_run(name, scenario, architecture="wave-variables", delay_s=0.2, stiffness=30000.0,
@@ -55,6 +57,7 @@ def test_the_wave_channel_stores_energy_and_stays_stable_at_200_ms(five_link):
     assert stability.run_is_stable(log)
 
 
+@pytest.mark.slow
 def test_the_passivity_controller_stabilizes_position_force_and_holds_its_energy(five_link, boundary):
     name, scenario = five_link
     delay = 1.6 * boundary  # past position-force's boundary on this wall
@@ -83,6 +86,7 @@ def test_the_passivity_controller_holds_a_stiffer_wall_over_a_longer_delay(five_
     assert log.signals["tool_force"][-1, 2] > 0.5  # still pressing the wall, not let go of it
 
 
+@pytest.mark.slow
 def test_position_position_at_zero_delay_matches_lawrences_formula_within_3_dB(five_link, master):
     """One period of the hand's multisine in free space: Z_t at every component from 0.5 to 10 Hz against
     the two-port's prediction (the master identified, the slave and the laws modelled)."""
