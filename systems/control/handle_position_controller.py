@@ -23,13 +23,20 @@ from hapticsim.systems.validation import positive_int
 
 def minimum_jerk(start, target, move_time: float, t: float):
     """(position, velocity) on the minimum-jerk path from start to target (m, m/s) at time t (s)."""
-    start, target = np.asarray(start, dtype=float), np.asarray(target, dtype=float)
+    position, velocity = _minimum_jerk(*np.asarray(start, dtype=float).tolist(),
+                                       *np.asarray(target, dtype=float).tolist(), move_time, t)
+    return np.array(position), np.array(velocity)
+
+
+def _minimum_jerk(sx, sy, sz, tx, ty, tz, move_time: float, t: float):
+    """minimum_jerk in floats, one component at a time (the controller evaluates it three times a period)."""
     if t >= move_time:
-        return target.copy(), np.zeros(3)
+        return (tx, ty, tz), (0.0, 0.0, 0.0)
     s = max(t, 0.0) / move_time
     shape = s**3 * (10 - 15 * s + 6 * s**2)
     rate = 30 * s**2 * (1 - s) ** 2 / move_time
-    return start + shape * (target - start), rate * (target - start)
+    dx, dy, dz = tx - sx, ty - sy, tz - sz
+    return (sx + shape * dx, sy + shape * dy, sz + shape * dz), (rate * dx, rate * dy, rate * dz)
 
 
 class HandlePositionController(LeafSystem):
@@ -102,28 +109,17 @@ class HandlePositionController(LeafSystem):
         context.SetDiscreteState(self._state, np.concatenate([np.zeros(3), start, np.zeros(3)]))
 
     def _errors(self, context):
-        """(p, p_ref - p, v_ref - v, state) at the context, p and the errors as floats, state as numpy's.
+        """(p, p_ref - p, v_ref - v, state) at the context, all as floats.
 
-        In scalar math (the same operations, one component at a time, as minimum_jerk's and numpy's on the
+        In scalar math (the same operations, one component at a time, as numpy's on the
         3-vectors): this runs three times a control period."""
         theta = self._theta.Eval(context)
-        sx, sy, sz, tx, ty, tz = context.get_numeric_parameter(self._points).value().tolist()
-        state = context.get_discrete_state(self._state).value()
-        integral_x, integral_y, integral_z, last_x, last_y, last_z, vx, vy, vz = state.tolist()
-        t = context.get_time()
-        if t >= self._move_time:
-            (rx, ry, rz), (wx, wy, wz) = (tx, ty, tz), (0.0, 0.0, 0.0)
-        else:
-            s = max(t, 0.0) / self._move_time
-            shape = s**3 * (10 - 15 * s + 6 * s**2)
-            rate = 30 * s**2 * (1 - s) ** 2 / self._move_time
-            dx, dy, dz = tx - sx, ty - sy, tz - sz
-            (rx, ry, rz), (wx, wy, wz) = (sx + shape * dx, sy + shape * dy, sz + shape * dz), \
-                (rate * dx, rate * dy, rate * dz)
+        state = context.get_discrete_state(self._state).value().tolist()
+        (rx, ry, rz), (wx, wy, wz) = _minimum_jerk(*context.get_numeric_parameter(self._points).value().tolist(),
+                                                   self._move_time, context.get_time())
         p = self._position_of(theta)
         px, py, pz = p.tolist() if isinstance(p, np.ndarray) else (float(x) for x in p)
-        return (px, py, pz), (rx - px, ry - py, rz - pz), (wx - vx, wy - vy, wz - vz), \
-            (integral_x, integral_y, integral_z, last_x, last_y, last_z, vx, vy, vz)
+        return (px, py, pz), (rx - px, ry - py, rz - pz), (wx - state[6], wy - state[7], wz - state[8]), state
 
     def _calc_force(self, context, output):
         _, error, velocity_error, state = self._errors(context)
