@@ -278,15 +278,23 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
 
     quick: the settings are the quick ones (`--quick`), said on the page and in report.json's "settings".
     workers: processes the sections (report_sections.SECTIONS) run in at once (None: the machine's cores;
-    1: one after another, here); the page and report.json are the same whatever the count.
+    1: one after another, here); the page and report.json are the same whatever the count, but for the
+    calibrations' worker count in report.json's settings: with the sections in worker processes each section
+    calibrates in its own process (experiment_settings.workers serves a report run one section at a time).
     """
 
     settings = settings or EvaluationSettings()
     progress = progress or Progress()
     out = Path(out_dir)
     experiments = experiment_settings or gravity_compensation.ExperimentSettings()
+    workers = default_workers() if workers is None else workers
+    if workers > 1:
+        # The sections take the cores: a calibration's pool inside a section would add processes that only take
+        # turns with the sections, each starting anew (pydrake imported, the simulation built): some 17 s of CPU
+        # a report. The vertices are independent runs, the same numbers in any process.
+        experiments = dataclasses.replace(experiments, workers=1)
     job = ReportJob(out, settings, experiments)
-    done = run_jobs(SECTIONS, job, workers=default_workers() if workers is None else workers, progress=progress)
+    done = run_jobs(SECTIONS, job, workers=workers, progress=progress)
     five_link, delta, studies = done["five-link evaluation"], done["delta passive compensation"], done["grid-spacing study"]
     calibrated = done["calibration-based compensation"]
     gravity, display = calibrated["gravity"], calibrated["display"]

@@ -1,6 +1,7 @@
 """`hapticsim evaluate`, `experiment parasitic-force` and `report` as a user runs them (quick settings)."""
 
 import json
+import os
 import re
 
 import pytest
@@ -10,6 +11,7 @@ from images import ink_on_border
 
 from hapticsim.diagrams.app.report import render_html
 from hapticsim.diagrams.common.reference import DELTA
+from hapticsim.diagrams.studies.delta_paper.gravity_compensation import ExperimentSettings
 
 
 def hapticsim(*args):
@@ -114,6 +116,10 @@ def test_report_json_holds_the_evaluation_and_the_experiment(report_dir):
     # Coulomb compensation lowers the tail the operator feels.
     assert parasitic["cases"]["dynamics+coulomb"]["tail_N"] < parasitic["cases"]["none"]["tail_N"]
     assert len(parasitic["cutoff_sweep"]["cutoff_Hz"]) == len(parasitic["cutoff_sweep"]["ringing_N"])
+    # The sections ran in worker processes (one per core), so each calibrated in its own: no pool inside one.
+    workers = 1 if (os.cpu_count() or 1) > 1 else ExperimentSettings.quick().workers
+    assert data["settings"]["experiments"]["workers"] == workers
+    assert data["paper_fit"]["settings"]["experiments"]["workers"] == workers
 
 
 @pytest.mark.slow
