@@ -136,6 +136,7 @@ class _Pacer:
             reading = self.driver.reading_time()
             self.clock.set_origin((arrival if reading is None else reading) + 0.5 * self.period - self.period)
         self._watch(context, k)
+        logged = k  # the tick whose row the loggers have just written
         if self.pacing == "deadline" and k >= 2:
             due, _ = self.clock.wait_newest(k)
             if due > k:  # woke late: on to the newest tick due (module docstring)
@@ -146,7 +147,8 @@ class _Pacer:
         else:  # the Simulator paces; record when each step begins
             self.clock.starts.append(time.perf_counter())
             self.clock.deadlines.append(self.clock.origin + k * self.period)
-        self.wall_clock[k] = time.time()
+        # The row just logged is acted on now, whether the run goes on from its tick or from a later one.
+        self.wall_clock[logged] = self.wall_clock[k] = time.time()
 
     def _watch(self, context, k: int) -> None:
         if self.driver.comm_lost and self.comm_loss_time is None:
