@@ -56,7 +56,7 @@ def delta_passive(job: ReportJob, progress) -> dict:
 def grid_spacing(job: ReportJob, progress) -> dict:
     """The grid-spacing study of both devices, with its figures."""
     progress("grid-spacing study, delta and five-link ...")
-    # The delta study from 10 mm: 5 mm alone takes most of a minute and is far under the threshold.
+    # The delta study from 10 mm: 5 mm alone (194 443 vertices) takes 22 s of the 25 and is far under the threshold.
     study_delta = grid_study(load_delta_parameters(), (0.01, 0.015, 0.02, 0.025, 0.03, 0.04), device="delta")
     study_five_link = grid_study(load_five_link_parameters(), device="five-link")
     plot_grid_study(study_delta, job.out / "grid_study_delta.png")
