@@ -290,8 +290,8 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
     workers = default_workers() if workers is None else workers
     if workers > 1:
         # The sections take the cores: a calibration's pool inside a section would add processes that only take
-        # turns with the sections, each starting anew (pydrake imported, the simulation built): some 17 s of CPU
-        # a report. The vertices are independent runs, the same numbers in any process.
+        # turns with the sections, each starting anew (pydrake imported, the simulation built): a first report
+        # took 282 s of CPU so, 209 s without. The vertices are independent runs, the same numbers in any process.
         experiments = dataclasses.replace(experiments, workers=1)
     job = ReportJob(out, settings, experiments)
     done = run_jobs(SECTIONS, job, workers=workers, progress=progress)

@@ -68,7 +68,7 @@ def load_parameters(schema, defaults_text: str, path: str | Path | None = None,
     parameter file is an InputFileError naming the file (and the key and its line).
     """
     if path is None or path == "":
-        return copy.deepcopy(_validated(schema, defaults_text, None, "default parameters"))
+        return copy.deepcopy(_loaded(schema, defaults_text, None)).validate("default parameters")
     path = resolve_parameter_path(path, named)
     text, node = read_yaml_mapping(path, "parameter file")
     _refuse_another_devices_file(node, schema, path)
@@ -80,18 +80,14 @@ def load_parameters(schema, defaults_text: str, path: str | Path | None = None,
     return copy.deepcopy(params).validate(str(path))
 
 
-# The typed loads cached by their texts (the schema, the defaults' text and the file's): a study loads the same
-# parameters hundreds of times, a file's text is read again each time (so an edited file is loaded anew), and the
-# callers get copies (they may change what they are given).
 @functools.lru_cache(maxsize=32)
 def _loaded(schema, defaults_text: str, text: str | None):
-    defaults = yaml_load_typed(schema=schema, data=defaults_text, allow_schema_with_no_yaml=False)
-    return defaults if text is None else yaml_load_typed(schema=schema, data=text, defaults=copy.deepcopy(defaults))
-
-
-@functools.lru_cache(maxsize=32)
-def _validated(schema, defaults_text: str, text: str | None, source: str):
-    return copy.deepcopy(_loaded(schema, defaults_text, text)).validate(source)
+    """schema loaded from defaults_text, overridden by text if given: cached by the texts (a study loads the same
+    parameters hundreds of times; a file's text is read again each time, so an edited file is loaded anew).
+    Callers take copies: they may change what they are given."""
+    if text is None:
+        return yaml_load_typed(schema=schema, data=defaults_text, allow_schema_with_no_yaml=False)
+    return yaml_load_typed(schema=schema, data=text, defaults=copy.deepcopy(_loaded(schema, defaults_text, None)))
 
 
 def _refuse_another_devices_file(node, schema, path: Path) -> None:
