@@ -20,19 +20,8 @@ from pydrake.common.yaml import yaml_load_typed
 
 from hapticsim.diagrams.common.errors import InputFileError
 from hapticsim.diagrams.common.files import write_atomically
+from hapticsim.diagrams.common.parameter_schemas import every_parameter_schema
 from hapticsim.diagrams.common.yaml_files import check_against_schema, read_yaml_mapping, schema_field_names
-
-# The registered devices' parameter schemas by device name, so that a file written for one device and
-# given to another is named as what it is rather than refused key by key. Kept by the device registry.
-_SCHEMAS: dict[str, type] = {}
-
-
-def register_parameter_schema(device: str, schema) -> None:
-    _SCHEMAS[device] = schema
-
-
-def unregister_parameter_schema(device: str) -> None:
-    _SCHEMAS.pop(device, None)
 
 
 def packaged_files(package: str, resources_by_name: Mapping[str, str]) -> dict[str, Path]:
@@ -94,8 +83,9 @@ def _refuse_another_devices_file(node, schema, path: Path) -> None:
     keys = {key.value for key, _ in node.value}
     if keys <= schema_field_names(schema):
         return
-    this = next((name for name, s in _SCHEMAS.items() if s is schema), "this device")
-    for device, other in _SCHEMAS.items():
+    schemas = every_parameter_schema()
+    this = next((name for name, s in schemas.items() if s is schema), "this device")
+    for device, other in schemas.items():
         if other is not schema and keys <= schema_field_names(other):
             raise InputFileError(f"{path} is a {device} parameter file, not a {this} one "
                                  f"(`hapticsim params {this}` prints the {this} device's file)")

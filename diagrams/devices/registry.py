@@ -10,6 +10,12 @@ a wrong one and print its help at once.
 
 import importlib
 
+from hapticsim.diagrams.common.parameter_schemas import (
+    register_parameter_schema,
+    set_device_loader,
+    unregister_parameter_schema,
+)
+
 # name -> "module:Device subclass" of each built-in device, in the order the names are listed.
 _BUILT_IN = {
     "five-link": "hapticsim.diagrams.devices.five_link.device:FiveLinkDevice",
@@ -30,8 +36,6 @@ def register_device(device):
 
 def unregister_device(name: str) -> None:
     """Removes a registered device (for a device a test registers for its own use)."""
-    from hapticsim.diagrams.common.parameter_files import unregister_parameter_schema
-
     get_device(name)
     del _DEVICES[name]
     unregister_parameter_schema(name)
@@ -51,7 +55,6 @@ def get_device(name: str):
 
 
 def _add(device):
-    from hapticsim.diagrams.common.parameter_files import register_parameter_schema
     from hapticsim.diagrams.devices.device import Device
 
     if isinstance(device, type):
@@ -74,3 +77,6 @@ def _load_built_in() -> None:
             device = _add(getattr(importlib.import_module(module), class_name))
             if device.name != name:
                 raise RuntimeError(f"{where} is named {device.name!r}, registered as {name!r}")
+
+
+set_device_loader(_load_built_in)  # a parameter file about to be refused is checked against every device's schema
