@@ -1,5 +1,8 @@
 """Mistakes in the YAML files a user writes: one line naming the file, the key and its line."""
 
+import subprocess
+import sys
+
 import pytest
 
 from hapticsim.diagrams.common.errors import InputFileError
@@ -84,3 +87,14 @@ def test_valid_files_still_load_with_their_values(tmp_path):
     _, scenario = load_scenario(str(path))
     assert scenario.duration == 0.2 and scenario.test_bed.stiffness == 2.0e4
     assert scenario.controller.max_current == 4.0
+
+
+def test_the_other_devices_file_is_named_in_a_process_that_loaded_no_device(tmp_path):
+    # In this process some test may have loaded every device already; a new interpreter has loaded none.
+    path = tmp_path / "delta.yaml"
+    path.write_text(delta_defaults())
+    program = ("import sys\nfrom hapticsim.diagrams.devices.five_link.parameters import load_five_link_parameters\n"
+               "try:\n    load_five_link_parameters(sys.argv[1])\nexcept Exception as error:\n    print(error)\n")
+    done = subprocess.run([sys.executable, "-c", program, str(path)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "is a delta parameter file, not a five-link one" in done.stdout
