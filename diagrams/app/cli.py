@@ -196,6 +196,9 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--quick", action="store_true", help="coarse settings, for a fast look")
     report.add_argument("--workers", type=int, help="sections run at once, each in its own process (default: the "
                         "machine's cores; 1: one after another)")
+    report.add_argument("--dask", metavar="ADDRESS|local:N", help="run the sections' calibrations on the Dask "
+                        "scheduler at ADDRESS, or on a local cluster of N processes (needs hapticsim[cluster]); the "
+                        "sections still run here, --workers at once")
     report.set_defaults(run="study_commands:cmd_report")
 
     optimize = commands.add_parser("optimize-passive",

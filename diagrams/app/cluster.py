@@ -27,9 +27,8 @@ def parse_dask(spec: str) -> int | str:
 
 
 @contextmanager
-def dask_executor(spec: str):
-    """A concurrent.futures.Executor on the Dask cluster `spec` names, closed (and a local cluster shut
-    down) when the block ends.
+def dask_client(spec: str):
+    """A Dask Client of the cluster `spec` names, closed (and a local cluster shut down) when the block ends.
 
     spec: `local:N`, a LocalCluster of N single-threaded worker processes on this machine, or the
     address of a running scheduler (`dask scheduler` prints it; start workers with `dask worker ADDRESS`).
@@ -53,12 +52,27 @@ def dask_executor(spec: str):
             cluster.close()
         raise ValueError(f"--dask {spec}: cannot reach a Dask scheduler ({error})") from None
     try:
-        # pure=False: two tasks are never taken for the same one and run once (no result caching by key).
-        yield client.get_executor(pure=False)
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+@contextmanager
+def dask_executor(spec: str):
+    """A concurrent.futures.Executor on the Dask cluster `spec` names (dask_client), for the block."""
+    with dask_client(spec) as client:
+        # pure=False: two tasks are never taken for the same one and run once (no result caching by key).
+        yield client.get_executor(pure=False)
+
+
+@contextmanager
+def dask_scheduler(spec: str):
+    """The address of the scheduler of the cluster `spec` names (dask_client), for the block: for processes
+    that open their own clients to it (the report's sections, each in a worker process of its own)."""
+    with dask_client(spec) as client:
+        yield client.scheduler_info()["address"]
 
 
 def executor_for(args):
@@ -66,8 +80,11 @@ def executor_for(args):
     return nullcontext() if getattr(args, "dask", None) is None else dask_executor(args.dask)
 
 
-def check_workers(args) -> None:
-    """Refuses a --workers below 1, a --dask that names no cluster, and both at once, before any work."""
+def check_workers(args, *, workers_beside_dask: bool = False) -> None:
+    """Refuses a --workers below 1, a --dask that names no cluster, and both at once, before any work.
+
+    workers_beside_dask: a command whose --workers counts other processes than its --dask work's (the report's
+    sections, whose calibrations go to the cluster) takes both."""
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be at least 1 (got {args.workers})")
     cores = os.cpu_count() or 1
@@ -75,6 +92,6 @@ def check_workers(args) -> None:
         raise ValueError(f"--workers {args.workers} is more than this machine's {cores} cores (a simulation "
                          "process keeps a core busy; more of them only take turns)")
     if getattr(args, "dask", None) is not None:
-        if args.workers is not None:
+        if args.workers is not None and not workers_beside_dask:
             raise ValueError("--workers runs processes here and --dask on a Dask cluster: give one")
         parse_dask(args.dask)

@@ -12,6 +12,7 @@ import html
 import math
 from pathlib import Path
 
+from hapticsim.diagrams.app.cluster import dask_scheduler
 from hapticsim.diagrams.app.parallel_sections import default_workers, run_jobs
 from hapticsim.diagrams.app.progress import Progress
 from hapticsim.diagrams.app.report_paper_fit import (
@@ -273,7 +274,7 @@ def _tables(own: dict, fitted: dict, figures: dict, vertices: int) -> list[str]:
 
 
 def build_report(out_dir="out/report", settings=None, progress=None, experiment_settings=None,
-                 quick: bool = False, workers: int | None = None) -> Path:
+                 quick: bool = False, workers: int | None = None, dask: str | None = None) -> Path:
     """Runs every evaluation and experiment with the built-in devices; writes out_dir/index.html.
 
     quick: the settings are the quick ones (`--quick`), said on the page and in report.json's "settings".
@@ -281,6 +282,8 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
     1: one after another, here); the page and report.json are the same whatever the count, but for the
     calibrations' worker count in report.json's settings: with the sections in worker processes each section
     calibrates in its own process (experiment_settings.workers serves a report run one section at a time).
+    dask: `local:N` or a scheduler's address (cluster.py): the calibrations of every section run on that Dask
+    cluster instead, each section's sent from its own process; the results are the same.
     """
 
     settings = settings or EvaluationSettings()
@@ -293,8 +296,13 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
         # turns with the sections, each starting anew (pydrake imported, the simulation built): a first report
         # took 282 s of CPU so, 209 s without. The vertices are independent runs, the same numbers in any process.
         experiments = dataclasses.replace(experiments, workers=1)
-    job = ReportJob(out, settings, experiments)
-    done = run_jobs(SECTIONS, job, workers=workers, progress=progress)
+    if dask is None:
+        done = run_jobs(SECTIONS, ReportJob(out, settings, experiments), workers=workers, progress=progress)
+    else:
+        with dask_scheduler(dask) as address:
+            progress(f"the calibrations on the Dask cluster {dask} ({address})")
+            done = run_jobs(SECTIONS, ReportJob(out, settings, experiments, address), workers=workers,
+                            progress=progress)
     five_link, delta, studies = done["five-link evaluation"], done["delta passive compensation"], done["grid-spacing study"]
     calibrated = done["calibration-based compensation"]
     gravity, display = calibrated["gravity"], calibrated["display"]

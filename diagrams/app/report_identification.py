@@ -16,14 +16,15 @@ from hapticsim.diagrams.studies.identification.fit import identify
 IDENTIFICATION_SPACING_M = 0.12
 
 
-def identification_table(out: Path, experiments, progress=None) -> tuple[list, list]:
+def identification_table(out: Path, experiments, progress=None, executor=None) -> tuple[list, list]:
     """The delta device's gravity identified from a procedure grid whose calibrator knows only the drawing
     (delta_drawing: the built-in parameters with DRAWING_ERRORS) while the simulated device is the built-in
     one, the device every other section measures: (rows, notes) of the report's table; the numbers also in
     out/identification.json.
 
     The whole workspace at IDENTIFICATION_SPACING_M, no counterweights, the experiments' procedure settings;
-    the grid is the drawing's, as a real device's calibration is recorded against its drawing."""
+    the grid is the drawing's, as a real device's calibration is recorded against its drawing. executor: a
+    concurrent.futures.Executor (a Dask cluster's) to calibrate on instead of experiments.workers."""
     device, truth = get_device("delta"), load_delta_parameters()
     drawing = delta_drawing(truth)
     spacing = IDENTIFICATION_SPACING_M
@@ -32,8 +33,9 @@ def identification_table(out: Path, experiments, progress=None) -> tuple[list, l
     kwargs = dict(settings=experiments.procedure, device_params=truth)
     if progress:
         progress(f"procedure calibration of the built-in delta device by its drawing's calibrator, {mm} mm ...")
-    grid = calibrate_by_procedure("delta", drawing, spacing, path, workers=experiments.workers,
-                                  resume=holds_calibration(path, "delta", drawing, spacing, **kwargs), **kwargs)
+    resume = holds_calibration(path, "delta", drawing, spacing, **kwargs)
+    grid = calibrate_by_procedure("delta", drawing, spacing, path, workers=experiments.workers, executor=executor,
+                                  resume=resume, **kwargs)
     result = identify(device, drawing, grid, passive=False)
     true = result.base.values(device.setup(truth).gravity_parameters().values)
     answer = result.to_json() | {"grid": str(path), "drawing_errors": dict(DRAWING_ERRORS)}

@@ -121,9 +121,10 @@ def delta_notes() -> list[str]:
     return DELTA_NOTES + [_bounds_note("delta")]
 
 
-def paper_fit_results(out: Path, progress=None, workers: int | None = None) -> dict:
+def paper_fit_results(out: Path, progress=None, workers: int | None = None, executor=None) -> dict:
     """Every figure of the report's tables with --params paper-fit, quick settings; figures under out/paper-fit,
-    calibrations in out/calibration-paper-fit (reused by the next run, as the report's own)."""
+    calibrations in out/calibration-paper-fit (reused by the next run, as the report's own), on executor (a
+    Dask cluster's) if given, else in `workers` processes."""
     progress = progress or (lambda message: None)
     out = Path(out)
     figures_dir = out / "paper-fit"
@@ -142,8 +143,10 @@ def paper_fit_results(out: Path, progress=None, workers: int | None = None) -> d
     if workers is not None:
         experiments.workers = workers
     calibration_dir = out / "calibration-paper-fit"
-    gravity = gravity_compensation.gravity_compensation_experiment(calibration_dir, experiments, progress=progress)
-    display = gravity_compensation.force_display_experiment(calibration_dir, experiments, progress=progress)
+    gravity = gravity_compensation.gravity_compensation_experiment(calibration_dir, experiments, progress=progress,
+                                                                   executor=executor)
+    display = gravity_compensation.force_display_experiment(calibration_dir, experiments, progress=progress,
+                                                            executor=executor)
     return {"evaluation": evaluation, "parasitic_force": parasitic, "delta_passive": optimization,
             "grid_study": {"delta": study_delta}, "gravity_compensation": gravity, "force_display": display,
             "settings": {"quick": True, "parameters": PAPER_FIT, "evaluation": dataclasses.asdict(settings),

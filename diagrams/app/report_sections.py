@@ -8,9 +8,11 @@ processes (parallel_sections.py). Each returns what the page and report.json nee
 section is one entry in SECTIONS and where build_report puts its result.
 """
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+from hapticsim.diagrams.app.cluster import dask_executor
 from hapticsim.diagrams.app.report_identification import identification_table
 from hapticsim.diagrams.app.report_paper_fit import paper_fit_results
 from hapticsim.diagrams.app.report_rendering import rendering_section
@@ -26,11 +28,24 @@ from hapticsim.diagrams.studies.five_link_paper.parasitic_force import run_paras
 
 @dataclass
 class ReportJob:
-    """What every section is given: the report's directory and its settings."""
+    """What every section is given: the report's directory, its settings, and the address of the Dask scheduler
+    its calibrations run on (None: in the section's own process, or experiments.workers processes)."""
 
     out: Path
     settings: EvaluationSettings
     experiments: gravity_compensation.ExperimentSettings
+    dask: str | None = None
+
+
+@contextmanager
+def calibrations_executor(job: ReportJob):
+    """The executor a section's calibrations run on: a client of the report's Dask cluster (each section in its
+    own process opens its own), or None."""
+    if job.dask is None:
+        yield None
+        return
+    with dask_executor(job.dask) as executor:
+        yield executor
 
 
 def five_link(job: ReportJob, progress) -> dict:
@@ -68,13 +83,17 @@ def calibrated_compensation(job: ReportJob, progress) -> dict:
     """The delta paper's calibration-based compensation: maximum torques, the operator's run, the force display
     (the calibrations in out/calibration, reused by the next run)."""
     calibration_dir = job.out / "calibration"
-    gravity = gravity_compensation.gravity_compensation_experiment(calibration_dir, job.experiments, progress=progress)
-    display = gravity_compensation.force_display_experiment(calibration_dir, job.experiments, progress=progress)
+    with calibrations_executor(job) as executor:
+        gravity = gravity_compensation.gravity_compensation_experiment(calibration_dir, job.experiments,
+                                                                       progress=progress, executor=executor)
+        display = gravity_compensation.force_display_experiment(calibration_dir, job.experiments,
+                                                                progress=progress, executor=executor)
     return {"gravity": gravity, "display": display}
 
 
 def paper_fit(job: ReportJob, progress) -> dict:
-    return paper_fit_results(job.out, progress, workers=job.experiments.workers)
+    with calibrations_executor(job) as executor:
+        return paper_fit_results(job.out, progress, workers=job.experiments.workers, executor=executor)
 
 
 def rendering(job: ReportJob, progress) -> str:
@@ -88,7 +107,8 @@ def teleoperation(job: ReportJob, progress) -> tuple[str, dict]:
 
 def identification(job: ReportJob, progress) -> tuple[list, list]:
     """The gravity identification's (rows, notes)."""
-    return identification_table(job.out, job.experiments, progress)
+    with calibrations_executor(job) as executor:
+        return identification_table(job.out, job.experiments, progress, executor=executor)
 
 
 # name (as progress shows it) -> section. Longest first (measured on two cores), so that worker processes

@@ -174,8 +174,9 @@ def _identified_compensation(args) -> int:
 def cmd_report(args) -> int:
     settings = EvaluationSettings.quick() if args.quick else EvaluationSettings()
     delta_settings = experiments.ExperimentSettings.quick() if args.quick else experiments.ExperimentSettings()
-    check_workers(args)
+    check_workers(args, workers_beside_dask=True)
     check_outputs(out_dir=args.out)
-    page = build_report(args.out, settings, experiment_settings=delta_settings, quick=args.quick, workers=args.workers)
+    page = build_report(args.out, settings, experiment_settings=delta_settings, quick=args.quick, workers=args.workers,
+                        dask=args.dask)
     print(f"report: {page}")
     return 0

@@ -1,5 +1,6 @@
 """--dask: a procedure calibration on a local Dask cluster equals the serial one; what is refused, and how."""
 
+import dataclasses
 import importlib.util
 import multiprocessing
 import sys
@@ -56,3 +57,48 @@ def test_dask_is_refused_where_nothing_runs_on_workers(tmp_path):
     assert model.returncode == 2 and "--method procedure" in model.stderr
     parasitic = run_cli("experiment", "parasitic-force", "--dask", "local:2", "--out", tmp_path / "p")
     assert parasitic.returncode == 2 and "delta experiments" in parasitic.stderr
+
+
+@pytest.mark.skipif(importlib.util.find_spec("distributed") is None,
+                    reason="distributed is not installed (pip install '.[cluster]' or '.[test]')")
+@pytest.mark.slow
+def test_a_report_sections_calibration_runs_on_the_reports_dask_cluster_and_gives_the_same_grid(tmp_path):
+    from distributed import Client
+
+    from hapticsim.diagrams.app.cluster import dask_scheduler
+    from hapticsim.diagrams.app.report_sections import ReportJob, identification
+    from hapticsim.diagrams.studies.delta_paper.gravity_compensation import ExperimentSettings
+    from hapticsim.diagrams.studies.five_link_paper.evaluation import EvaluationSettings
+
+    experiments = dataclasses.replace(ExperimentSettings.quick(), workers=1)
+    here = identification(ReportJob(tmp_path / "here", EvaluationSettings.quick(), experiments), None)
+    with dask_scheduler("local:2") as address:
+        on_dask = identification(ReportJob(tmp_path / "dask", EvaluationSettings.quick(), experiments, address), None)
+        with Client(address) as client:  # the tasks the scheduler has moved through their states
+            transitions = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.transition_counter)
+    assert transitions > 0
+    assert on_dask == here
+    grid = "calibration/identification-drawing-120mm.npz"
+    a, b = np.load(tmp_path / "here" / grid), np.load(tmp_path / "dask" / grid)
+    assert a.files == b.files and a["done"].all()
+    for key in a.files:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+@pytest.mark.parametrize("extra, message", [
+    (("--dask", "local:0"), "positive whole number"),
+    (("--dask", "somewhere", "--workers", "0"), "--workers must be at least 1"),
+])
+def test_a_reports_dask_option_that_names_no_cluster_is_refused_before_any_work(tmp_path, extra, message):
+    result = run_cli("report", "--quick", "--out", tmp_path / "report", *extra)
+    assert result.returncode == 2 and message in result.stderr
+    assert not (tmp_path / "report" / "index.html").exists()
+
+
+def test_a_report_on_dask_without_distributed_says_how_to_install_it(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    result = run_cli("report", "--quick", "--out", tmp_path / "report", "--dask", "local:2")
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines()[-1] == (
+        "hapticsim: error: --dask needs the optional dependency distributed: pip install 'hapticsim[cluster]'")
+    assert not list((tmp_path / "report").glob("**/*.png"))
