@@ -76,6 +76,7 @@ def test_a_report_sections_calibration_runs_on_the_reports_dask_cluster_and_give
         on_dask = identification(ReportJob(tmp_path / "dask", EvaluationSettings.quick(), experiments, address), None)
         with Client(address) as client:  # the tasks the scheduler has moved through their states
             transitions = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.transition_counter)
+    assert not multiprocessing.active_children()  # the local cluster's workers are gone with it
     assert transitions > 0
     assert on_dask == here
     grid = "calibration/identification-drawing-120mm.npz"
