@@ -75,9 +75,14 @@ def dask_scheduler(spec: str):
         yield client.scheduler_info()["address"]
 
 
+def executor_at(spec: str | None):
+    """dask_executor(spec) as a context manager, or one that gives None for no spec."""
+    return nullcontext() if spec is None else dask_executor(spec)
+
+
 def executor_for(args):
     """The --dask executor of a command's arguments as a context manager, or one that gives None."""
-    return nullcontext() if getattr(args, "dask", None) is None else dask_executor(args.dask)
+    return executor_at(getattr(args, "dask", None))
 
 
 def check_workers(args, *, workers_beside_dask: bool = False) -> None:

@@ -10,6 +10,7 @@ numbers. The sections (report_sections.py) are independent and run in worker pro
 import dataclasses
 import html
 import math
+from contextlib import nullcontext
 from pathlib import Path
 
 from hapticsim.diagrams.app.cluster import dask_scheduler
@@ -296,13 +297,10 @@ def build_report(out_dir="out/report", settings=None, progress=None, experiment_
         # turns with the sections, each starting anew (pydrake imported, the simulation built): a first report
         # took 282 s of CPU so, 209 s without. The vertices are independent runs, the same numbers in any process.
         experiments = dataclasses.replace(experiments, workers=1)
-    if dask is None:
-        done = run_jobs(SECTIONS, ReportJob(out, settings, experiments), workers=workers, progress=progress)
-    else:
-        with dask_scheduler(dask) as address:
+    with nullcontext() if dask is None else dask_scheduler(dask) as address:
+        if address is not None:
             progress(f"the calibrations on the Dask cluster {dask} ({address})")
-            done = run_jobs(SECTIONS, ReportJob(out, settings, experiments, address), workers=workers,
-                            progress=progress)
+        done = run_jobs(SECTIONS, ReportJob(out, settings, experiments, address), workers=workers, progress=progress)
     five_link, delta, studies = done["five-link evaluation"], done["delta passive compensation"], done["grid-spacing study"]
     calibrated = done["calibration-based compensation"]
     gravity, display = calibrated["gravity"], calibrated["display"]

@@ -8,11 +8,10 @@ processes (parallel_sections.py). Each returns what the page and report.json nee
 section is one entry in SECTIONS and where build_report puts its result.
 """
 
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from hapticsim.diagrams.app.cluster import dask_executor
+from hapticsim.diagrams.app.cluster import executor_at
 from hapticsim.diagrams.app.report_identification import identification_table
 from hapticsim.diagrams.app.report_paper_fit import paper_fit_results
 from hapticsim.diagrams.app.report_rendering import rendering_section
@@ -29,23 +28,13 @@ from hapticsim.diagrams.studies.five_link_paper.parasitic_force import run_paras
 @dataclass
 class ReportJob:
     """What every section is given: the report's directory, its settings, and the address of the Dask scheduler
-    its calibrations run on (None: in the section's own process, or experiments.workers processes)."""
+    its calibrations run on (None: in the section's own process, or experiments.workers processes). A section
+    in a worker process of its own opens its own client to that scheduler (executor_at)."""
 
     out: Path
     settings: EvaluationSettings
     experiments: gravity_compensation.ExperimentSettings
     dask: str | None = None
-
-
-@contextmanager
-def calibrations_executor(job: ReportJob):
-    """The executor a section's calibrations run on: a client of the report's Dask cluster (each section in its
-    own process opens its own), or None."""
-    if job.dask is None:
-        yield None
-        return
-    with dask_executor(job.dask) as executor:
-        yield executor
 
 
 def five_link(job: ReportJob, progress) -> dict:
@@ -83,7 +72,7 @@ def calibrated_compensation(job: ReportJob, progress) -> dict:
     """The delta paper's calibration-based compensation: maximum torques, the operator's run, the force display
     (the calibrations in out/calibration, reused by the next run)."""
     calibration_dir = job.out / "calibration"
-    with calibrations_executor(job) as executor:
+    with executor_at(job.dask) as executor:
         gravity = gravity_compensation.gravity_compensation_experiment(calibration_dir, job.experiments,
                                                                        progress=progress, executor=executor)
         display = gravity_compensation.force_display_experiment(calibration_dir, job.experiments,
@@ -92,7 +81,7 @@ def calibrated_compensation(job: ReportJob, progress) -> dict:
 
 
 def paper_fit(job: ReportJob, progress) -> dict:
-    with calibrations_executor(job) as executor:
+    with executor_at(job.dask) as executor:
         return paper_fit_results(job.out, progress, workers=job.experiments.workers, executor=executor)
 
 
@@ -107,7 +96,7 @@ def teleoperation(job: ReportJob, progress) -> tuple[str, dict]:
 
 def identification(job: ReportJob, progress) -> tuple[list, list]:
     """The gravity identification's (rows, notes)."""
-    with calibrations_executor(job) as executor:
+    with executor_at(job.dask) as executor:
         return identification_table(job.out, job.experiments, progress, executor=executor)
 
 
