@@ -210,8 +210,10 @@ def test_a_floor_rendered_by_the_client_holds_a_push_at_the_penetration_it_predi
         summary, _ = service.stop()
     assert summary["states_sent"] == summary["messages_received"] and summary["rejected"] == 0
     penetration = floor - z[-len(z) // 4:].mean()  # the last quarter, well after the ramp
-    assert penetration == pytest.approx(push / stiffness, rel=0.15)
-    assert np.ptp(z[-len(z) // 4:]) < 0.5 * push / stiffness  # at rest, not ringing
+    # The loop's timing beside a failure: the floor's stability depends on its delay.
+    loop = f"client at {len(z) / 1.5:.0f} Hz; the service's timing {summary['timing']}"
+    assert penetration == pytest.approx(push / stiffness, rel=0.15), loop
+    assert np.ptp(z[-len(z) // 4:]) < 0.5 * push / stiffness, loop  # at rest, not ringing
 
 
 @pytest.mark.slow
